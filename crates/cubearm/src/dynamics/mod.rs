@@ -1,0 +1,17 @@
+//! Rigid-body dynamics (the paper's section II-C): `tau = M(q) qdd + C(q, qd) qd + F(qd) + G(q)`.
+//!
+//! * [`rnea`]: inverse dynamics by the recursive Newton-Euler algorithm (Craig's MDH recursion);
+//! * [`mass_matrix`]: the joint-space inertia matrix by the composite rigid body algorithm;
+//! * [`forward_dynamics`]: `qdd = M^-1 (tau - C qd - F - G)`.
+//!
+//! Gravity comes from the robot file, link 6 includes the payload, and friction
+//! (`F = viscous qd + coulomb sign(qd)`, zero for the paper's arm) enters [`rnea`] and
+//! [`forward_dynamics`] but not [`coriolis`] or [`gravity`].
+
+mod crba;
+mod forward;
+mod rnea;
+
+pub use crba::mass_matrix;
+pub use forward::forward_dynamics;
+pub use rnea::{coriolis, gravity, nonlinear_effects, rnea, rnea_with};

@@ -1,0 +1,32 @@
+//! # cubearm
+//!
+//! The core of cubearm: from Cartesian targets to smooth, limit-respecting joint trajectories for
+//! 6-DOF arms such as the paper's arm of Amtec PowerCube modules. Pure Rust, f64, SI units
+//! (rad, m, s, N m, A) everywhere.
+//!
+//! Each section of the paper has its module:
+//! * [`model`]: the arm (Tables I-V) and its TOML robot file;
+//! * [`kinematics`]: forward kinematics and the Jacobian (II-B);
+//! * [`ik`]: closed-form inverse kinematics, all solutions within the limits (II-B);
+//! * [`dynamics`]: inverse dynamics, mass matrix, forward dynamics (II-C);
+//! * [`urdf`]: export to URDF, for other tools.
+//!
+//! ```
+//! use cubearm::{Robot, kinematics::fk, ik::ik};
+//! let robot = Robot::powercube6();
+//! let pose = fk(&robot, &[0.1, -0.5, -1.0, 0.2, 0.7, 0.3]);
+//! let (solutions, status) = ik(&robot, &pose);
+//! assert!(!solutions.is_empty(), "{status}");
+//! ```
+#![warn(missing_docs)]
+
+pub mod dynamics;
+pub mod error;
+pub mod ik;
+pub mod kinematics;
+pub mod model;
+pub mod urdf;
+
+pub use error::{Error, Result};
+pub use kinematics::Frame;
+pub use model::{Robot, DOF};
