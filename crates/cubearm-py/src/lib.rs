@@ -1,1 +1,27 @@
+//! `cubearm._native`: thin PyO3 bindings over the `cubearm` core crate.
+//!
+//! One file per core module (model, kinematics, ik, dynamics, urdf); errors map to the Python
+//! `cubearm.CubearmError` hierarchy in `errors.rs`. Every entry point validates shapes and
+//! finiteness before calling the core, releases the GIL for batch work, and turns a Rust panic
+//! into `cubearm.CubearmError` instead of letting it cross into Python.
 
+mod arrays;
+mod dynamics;
+mod errors;
+mod ik;
+mod kinematics;
+mod model;
+mod urdf;
+
+use pyo3::prelude::*;
+
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    model::register(m)?;
+    kinematics::register(m)?;
+    ik::register(m)?;
+    dynamics::register(m)?;
+    urdf::register(m)?;
+    Ok(())
+}

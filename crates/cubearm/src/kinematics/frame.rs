@@ -121,7 +121,7 @@ mod tests {
         for &(r, p, y) in &[
             (0.1, 0.2, 0.3),
             (-2.0, 1.2, 3.0),
-            (0.0, 1.5707963267948966, 0.4),
+            (0.0, std::f64::consts::FRAC_PI_2, 0.4),
         ] {
             let m = rpy_to_matrix(r, p, y);
             let [r2, p2, y2] = matrix_to_rpy(&m);

@@ -167,7 +167,7 @@ impl Robot {
         };
         for (i, j) in joints.iter().enumerate() {
             let at = |field: &str| format!("joint {} ({}) {field}", i + 1, j.name);
-            if !(j.q_min < j.q_max) {
+            if j.q_min.partial_cmp(&j.q_max) != Some(std::cmp::Ordering::Less) {
                 return Err(err(
                     at("q_min"),
                     format!(
@@ -186,7 +186,7 @@ impl Robot {
                 ("actuator.max_torque", a.max_torque),
                 ("actuator.gear_ratio", a.gear_ratio),
             ] {
-                if !(v > 0.0) {
+                if v.is_nan() || v <= 0.0 {
                     return Err(err(at(field), format!("must be > 0, got {v}")));
                 }
             }
@@ -197,7 +197,7 @@ impl Robot {
                 ("friction.viscous", j.friction.viscous),
                 ("friction.coulomb", j.friction.coulomb),
             ] {
-                if !(v >= 0.0) {
+                if v.is_nan() || v < 0.0 {
                     return Err(err(at(field), format!("must be >= 0, got {v}")));
                 }
             }

@@ -222,7 +222,7 @@ fn obb(mut s: Section) -> Result<Obb> {
     let center = s.vec3("center", LENGTH)?;
     let size = s.vec3("size", LENGTH)?;
     let rpy = s.opt_vec3("rpy", ANGLE)?.unwrap_or_else(Vector3::zeros);
-    if let Some(i) = size.iter().position(|v| !(*v > 0.0)) {
+    if let Some(i) = size.iter().position(|v| v.is_nan() || *v <= 0.0) {
         return Err(s.err(
             "size",
             format!("every edge must be > 0, got {} at [{i}]", size[i]),

@@ -1,0 +1,138 @@
+//! Shape and finiteness checks, and conversions between NumPy arrays and the core's arrays.
+
+use crate::errors::input;
+use cubearm::DOF;
+use numpy::ndarray::{Array, ArrayD, IxDyn};
+use numpy::{IntoPyArray, PyArrayDyn, PyReadonlyArrayDyn};
+use pyo3::prelude::*;
+
+fn shape_str(s: &[usize]) -> String {
+    match s.len() {
+        1 => format!("({},)", s[0]),
+        _ => format!(
+            "({})",
+            s.iter()
+                .map(|v| v.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    }
+}
+
+/// Rows of a `(6,)` or `(n, 6)` array, and whether it was a batch.
+pub fn joint_rows(
+    py: Python<'_>,
+    name: &str,
+    a: &PyReadonlyArrayDyn<'_, f64>,
+) -> PyResult<(Vec<[f64; DOF]>, bool)> {
+    let v = a.as_array();
+    let s = v.shape();
+    let batched = match s {
+        [n] if *n == DOF => false,
+        [_, n] if *n == DOF => true,
+        _ => {
+            return Err(input(
+                py,
+                format!(
+                    "{name}: expected shape (6,) or (n, 6), got {}",
+                    shape_str(s)
+                ),
+            ))
+        }
+    };
+    let flat: Vec<f64> = v.iter().copied().collect();
+    if let Some(i) = flat.iter().position(|x| !x.is_finite()) {
+        let (row, col) = (i / DOF, i % DOF);
+        let at = if batched {
+            format!("[{row}, {col}]")
+        } else {
+            format!("[{col}]")
+        };
+        return Err(input(
+            py,
+            format!("{name}{at} must be finite, got {}", flat[i]),
+        ));
+    }
+    Ok((
+        flat.chunks_exact(DOF)
+            .map(|c| c.try_into().expect("6"))
+            .collect(),
+        batched,
+    ))
+}
+
+/// Checks that several joint arrays have the same batch shape.
+pub fn same_rows(py: Python<'_>, names: &[&str], lens: &[(usize, bool)]) -> PyResult<()> {
+    let (n0, b0) = lens[0];
+    for (k, &(n, b)) in lens.iter().enumerate().skip(1) {
+        if n != n0 || b != b0 {
+            return Err(input(
+                py,
+                format!(
+                    "{} and {} must have the same shape: {} row(s) vs {} row(s)",
+                    names[0], names[k], n0, n
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Poses of a `(4, 4)` or `(n, 4, 4)` array (checked for finiteness), and whether it was a batch.
+pub fn poses(
+    py: Python<'_>,
+    name: &str,
+    a: &PyReadonlyArrayDyn<'_, f64>,
+) -> PyResult<(Vec<nalgebra::Matrix4<f64>>, bool)> {
+    let v = a.as_array();
+    let s = v.shape();
+    let batched = match s {
+        [4, 4] => false,
+        [_, 4, 4] => true,
+        _ => {
+            return Err(input(
+                py,
+                format!(
+                    "{name}: expected shape (4, 4) or (n, 4, 4), got {}",
+                    shape_str(s)
+                ),
+            ))
+        }
+    };
+    let flat: Vec<f64> = v.iter().copied().collect();
+    Ok((
+        flat.chunks_exact(16)
+            .map(nalgebra::Matrix4::from_row_slice)
+            .collect(),
+        batched,
+    ))
+}
+
+/// An output array of shape `(n, ...item)` or `item` when not batched, from row-major data.
+pub fn output<'py>(
+    py: Python<'py>,
+    data: Vec<f64>,
+    n: usize,
+    item: &[usize],
+    batched: bool,
+) -> Bound<'py, PyArrayDyn<f64>> {
+    let mut shape: Vec<usize> = Vec::with_capacity(item.len() + 1);
+    if batched {
+        shape.push(n);
+    }
+    shape.extend_from_slice(item);
+    let arr: ArrayD<f64> = Array::from_shape_vec(IxDyn(&shape), data).expect("shape matches data");
+    arr.into_pyarray(py)
+}
+
+/// Appends a nalgebra matrix row-major.
+pub fn push_row_major<const R: usize, const C: usize>(
+    out: &mut Vec<f64>,
+    m: &nalgebra::SMatrix<f64, R, C>,
+) {
+    for i in 0..R {
+        for j in 0..C {
+            out.push(m[(i, j)]);
+        }
+    }
+}

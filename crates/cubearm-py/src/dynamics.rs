@@ -1,0 +1,160 @@
+//! Inverse dynamics, mass matrix and forward dynamics, single or batch.
+
+use crate::arrays::{joint_rows, output, push_row_major, same_rows};
+use crate::errors::{guard, to_py};
+use crate::model::PyRobot;
+use cubearm::{dynamics as dy, DOF};
+use numpy::{PyArrayDyn, PyReadonlyArrayDyn};
+use pyo3::prelude::*;
+
+type Rows = Vec<[f64; DOF]>;
+
+/// Reads named joint arrays of equal shape.
+fn read<'py>(
+    py: Python<'py>,
+    named: &[(&str, &PyReadonlyArrayDyn<'py, f64>)],
+) -> PyResult<(Vec<Rows>, bool)> {
+    let mut all = Vec::new();
+    let mut lens = Vec::new();
+    for (name, a) in named {
+        let (rows, b) = joint_rows(py, name, a)?;
+        lens.push((rows.len(), b));
+        all.push(rows);
+    }
+    let names: Vec<&str> = named.iter().map(|(n, _)| *n).collect();
+    same_rows(py, &names, &lens)?;
+    Ok((all, lens[0].1))
+}
+
+fn vectors<'py>(py: Python<'py>, v: Rows, batched: bool) -> Bound<'py, PyArrayDyn<f64>> {
+    let n = v.len();
+    output(py, v.into_iter().flatten().collect(), n, &[DOF], batched)
+}
+
+/// Joint torques (N m) for q (rad), qd (rad/s), qdd (rad/s^2); gravity and friction included.
+#[pyfunction]
+fn rnea<'py>(
+    py: Python<'py>,
+    robot: &PyRobot,
+    q: PyReadonlyArrayDyn<'py, f64>,
+    qd: PyReadonlyArrayDyn<'py, f64>,
+    qdd: PyReadonlyArrayDyn<'py, f64>,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    guard(py, || {
+        let (a, b) = read(py, &[("q", &q), ("qd", &qd), ("qdd", &qdd)])?;
+        let r = &robot.inner;
+        let out = py.detach(|| {
+            (0..a[0].len())
+                .map(|i| dy::rnea(r, &a[0][i], &a[1][i], &a[2][i]))
+                .collect()
+        });
+        Ok(vectors(py, out, b))
+    })
+}
+
+/// Gravity torques G(q), N m.
+#[pyfunction]
+fn gravity<'py>(
+    py: Python<'py>,
+    robot: &PyRobot,
+    q: PyReadonlyArrayDyn<'py, f64>,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    guard(py, || {
+        let (a, b) = read(py, &[("q", &q)])?;
+        let r = &robot.inner;
+        let out = py.detach(|| a[0].iter().map(|q| dy::gravity(r, q)).collect());
+        Ok(vectors(py, out, b))
+    })
+}
+
+/// Coriolis and centripetal torques C(q, qd) qd, N m.
+#[pyfunction]
+fn coriolis<'py>(
+    py: Python<'py>,
+    robot: &PyRobot,
+    q: PyReadonlyArrayDyn<'py, f64>,
+    qd: PyReadonlyArrayDyn<'py, f64>,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    guard(py, || {
+        let (a, b) = read(py, &[("q", &q), ("qd", &qd)])?;
+        let r = &robot.inner;
+        let out = py.detach(|| {
+            (0..a[0].len())
+                .map(|i| dy::coriolis(r, &a[0][i], &a[1][i]))
+                .collect()
+        });
+        Ok(vectors(py, out, b))
+    })
+}
+
+/// C(q, qd) qd + F(qd) + G(q), N m.
+#[pyfunction]
+fn nonlinear_effects<'py>(
+    py: Python<'py>,
+    robot: &PyRobot,
+    q: PyReadonlyArrayDyn<'py, f64>,
+    qd: PyReadonlyArrayDyn<'py, f64>,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    guard(py, || {
+        let (a, b) = read(py, &[("q", &q), ("qd", &qd)])?;
+        let r = &robot.inner;
+        let out = py.detach(|| {
+            (0..a[0].len())
+                .map(|i| dy::nonlinear_effects(r, &a[0][i], &a[1][i]))
+                .collect()
+        });
+        Ok(vectors(py, out, b))
+    })
+}
+
+/// Joint-space inertia matrices (CRBA), kg m^2: (6, 6) or (n, 6, 6).
+#[pyfunction]
+fn mass_matrix<'py>(
+    py: Python<'py>,
+    robot: &PyRobot,
+    q: PyReadonlyArrayDyn<'py, f64>,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    guard(py, || {
+        let (a, b) = read(py, &[("q", &q)])?;
+        let r = &robot.inner;
+        let data = py.detach(|| {
+            let mut out = Vec::with_capacity(a[0].len() * 36);
+            for q in &a[0] {
+                push_row_major(&mut out, &dy::mass_matrix(r, q));
+            }
+            out
+        });
+        Ok(output(py, data, a[0].len(), &[DOF, DOF], b))
+    })
+}
+
+/// Joint accelerations (rad/s^2) for torques tau (N m) at q (rad), qd (rad/s).
+#[pyfunction]
+fn forward_dynamics<'py>(
+    py: Python<'py>,
+    robot: &PyRobot,
+    q: PyReadonlyArrayDyn<'py, f64>,
+    qd: PyReadonlyArrayDyn<'py, f64>,
+    tau: PyReadonlyArrayDyn<'py, f64>,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    guard(py, || {
+        let (a, b) = read(py, &[("q", &q), ("qd", &qd), ("tau", &tau)])?;
+        let r = &robot.inner;
+        let out: cubearm::Result<Rows> = py.detach(|| {
+            (0..a[0].len())
+                .map(|i| dy::forward_dynamics(r, &a[0][i], &a[1][i], &a[2][i]))
+                .collect()
+        });
+        Ok(vectors(py, out.map_err(|e| to_py(py, e))?, b))
+    })
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(rnea, m)?)?;
+    m.add_function(wrap_pyfunction!(gravity, m)?)?;
+    m.add_function(wrap_pyfunction!(coriolis, m)?)?;
+    m.add_function(wrap_pyfunction!(nonlinear_effects, m)?)?;
+    m.add_function(wrap_pyfunction!(mass_matrix, m)?)?;
+    m.add_function(wrap_pyfunction!(forward_dynamics, m)?)?;
+    Ok(())
+}

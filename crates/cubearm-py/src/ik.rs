@@ -1,0 +1,198 @@
+//! Closed-form inverse kinematics, single or batch.
+
+use crate::arrays::{joint_rows, output, poses};
+use crate::errors::{guard, input, to_py};
+use crate::model::PyRobot;
+use cubearm::ik::{ik_into, ik_nearest as core_nearest, IkStatus};
+use cubearm::{Error, Frame, DOF};
+use numpy::{PyArrayDyn, PyReadonlyArrayDyn};
+use pyo3::prelude::*;
+use pyo3::types::PyList;
+
+fn frames(py: Python<'_>, t: &PyReadonlyArrayDyn<'_, f64>) -> PyResult<(Vec<Frame>, bool)> {
+    let (ms, batched) = poses(py, "T", t)?;
+    let mut out = Vec::with_capacity(ms.len());
+    for (i, m) in ms.iter().enumerate() {
+        match Frame::from_matrix(m) {
+            Ok(f) => out.push(f),
+            Err(e) => {
+                let at = if batched {
+                    format!("T[{i}]")
+                } else {
+                    "T".into()
+                };
+                return Err(input(
+                    py,
+                    format!(
+                        "{at}: {}",
+                        e.to_string().trim_start_matches("invalid input: ")
+                    ),
+                ));
+            }
+        }
+    }
+    Ok((out, batched))
+}
+
+fn reference(
+    py: Python<'_>,
+    q_ref: Option<PyReadonlyArrayDyn<'_, f64>>,
+    n: usize,
+) -> PyResult<Vec<[f64; DOF]>> {
+    match q_ref {
+        None => Ok(vec![[0.0; DOF]; n]),
+        Some(a) => {
+            let (rows, batched) = joint_rows(py, "q_ref", &a)?;
+            if !batched {
+                Ok(vec![rows[0]; n])
+            } else if rows.len() == n {
+                Ok(rows)
+            } else {
+                Err(input(
+                    py,
+                    format!(
+                        "q_ref: expected {n} rows (one per pose), got {}",
+                        rows.len()
+                    ),
+                ))
+            }
+        }
+    }
+}
+
+/// Every solution within the joint limits: T (4, 4) -> (k, 6); T (n, 4, 4) -> list of (k, 6).
+#[pyfunction]
+#[pyo3(signature = (robot, t, q_ref = None))]
+fn ik<'py>(
+    py: Python<'py>,
+    robot: &PyRobot,
+    t: PyReadonlyArrayDyn<'py, f64>,
+    q_ref: Option<PyReadonlyArrayDyn<'py, f64>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    guard(py, || {
+        let (fs, batched) = frames(py, &t)?;
+        let refs = reference(py, q_ref, fs.len())?;
+        let r = &robot.inner;
+        let sols: Vec<Vec<[f64; DOF]>> = py.detach(|| {
+            let mut buf = Vec::with_capacity(8);
+            fs.iter()
+                .zip(&refs)
+                .map(|(f, q0)| {
+                    ik_into(r, f, q0, &mut buf);
+                    buf.clone()
+                })
+                .collect()
+        });
+        let arr = |s: &Vec<[f64; DOF]>| {
+            output(
+                py,
+                s.iter().flatten().copied().collect(),
+                s.len(),
+                &[s.len(), DOF],
+                false,
+            )
+        };
+        if batched {
+            let l = PyList::empty(py);
+            for s in &sols {
+                l.append(arr(s))?;
+            }
+            Ok(l.into_any())
+        } else {
+            Ok(arr(&sols[0]).into_any())
+        }
+    })
+}
+
+fn status_tuple(s: &IkStatus) -> (&'static str, String, usize) {
+    match s {
+        IkStatus::Solved(n) => ("solved", s.to_string(), *n),
+        IkStatus::OutOfReach(_) => ("out_of_reach", s.to_string(), 0),
+        IkStatus::OutsideLimits(_) => ("outside_limits", s.to_string(), 0),
+    }
+}
+
+/// Why a pose has (no) solutions: `(reason, message, count)`, reason one of `solved`,
+/// `out_of_reach`, `outside_limits`; a list of those for a batch.
+#[pyfunction]
+fn ik_status<'py>(
+    py: Python<'py>,
+    robot: &PyRobot,
+    t: PyReadonlyArrayDyn<'py, f64>,
+) -> PyResult<Bound<'py, PyAny>> {
+    guard(py, || {
+        let (fs, batched) = frames(py, &t)?;
+        let r = &robot.inner;
+        let st: Vec<IkStatus> = py.detach(|| {
+            let mut buf = Vec::with_capacity(8);
+            fs.iter()
+                .map(|f| ik_into(r, f, &[0.0; DOF], &mut buf))
+                .collect()
+        });
+        if batched {
+            let l = PyList::empty(py);
+            for s in &st {
+                l.append(status_tuple(s))?;
+            }
+            Ok(l.into_any())
+        } else {
+            Ok(status_tuple(&st[0]).into_pyobject(py)?.into_any())
+        }
+    })
+}
+
+/// The valid solution nearest to `q_ref`: T (4, 4) -> (6,); T (n, 4, 4) -> (n, 6).
+/// Raises `IkError` naming the pose when one has no valid solution.
+#[pyfunction]
+#[pyo3(signature = (robot, t, q_ref, weights = None))]
+fn ik_nearest<'py>(
+    py: Python<'py>,
+    robot: &PyRobot,
+    t: PyReadonlyArrayDyn<'py, f64>,
+    q_ref: PyReadonlyArrayDyn<'py, f64>,
+    weights: Option<[f64; DOF]>,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    guard(py, || {
+        let (fs, batched) = frames(py, &t)?;
+        let refs = reference(py, Some(q_ref), fs.len())?;
+        let r = &robot.inner;
+        let res: Result<Vec<[f64; DOF]>, (usize, Error)> = py.detach(|| {
+            fs.iter()
+                .zip(&refs)
+                .enumerate()
+                .map(|(i, (f, q0))| core_nearest(r, f, q0, weights.as_ref()).map_err(|e| (i, e)))
+                .collect()
+        });
+        match res {
+            Ok(v) => Ok(output(
+                py,
+                v.iter().flatten().copied().collect(),
+                v.len(),
+                &[DOF],
+                batched,
+            )),
+            Err((i, e)) => {
+                let err = to_py(py, e);
+                if batched {
+                    let msg = format!("pose {i}: {}", err.value(py));
+                    let reason: String = err.value(py).getattr("reason")?.extract()?;
+                    Err(crate::errors::py_error(
+                        py,
+                        "IkError",
+                        msg,
+                        &[("reason", reason), ("index", i.to_string())],
+                    ))
+                } else {
+                    Err(err)
+                }
+            }
+        }
+    })
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(ik, m)?)?;
+    m.add_function(wrap_pyfunction!(ik_status, m)?)?;
+    m.add_function(wrap_pyfunction!(ik_nearest, m)?)?;
+    Ok(())
+}

@@ -1,0 +1,38 @@
+"""cubearm: from Cartesian pick-and-place targets to smooth, limit-respecting, power-aware joint
+trajectories for 6-DOF arms, and their tracking control.
+
+The core is Rust (``cubearm._native``); this package is the public API. SI units everywhere
+(rad, m, s, N m, A); degrees only in files and on display.
+
+>>> import cubearm
+>>> robot = cubearm.Robot.powercube6()
+>>> robot.fk([0, 0, 0, 0, 0, 0])[:3, 3].round(3).tolist()
+[0.29, 0.0, 0.987]
+"""
+
+from ._native import __version__
+from .errors import (
+    CubearmError,
+    DynamicsError,
+    IkError,
+    InputError,
+    KinematicsError,
+    ModelError,
+    PlanningError,
+)
+from .robot import IkStatus, Robot, builtin_names, builtin_toml
+
+__all__ = [
+    "__version__",
+    "Robot",
+    "IkStatus",
+    "builtin_names",
+    "builtin_toml",
+    "CubearmError",
+    "ModelError",
+    "InputError",
+    "KinematicsError",
+    "IkError",
+    "DynamicsError",
+    "PlanningError",
+]

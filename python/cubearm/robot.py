@@ -1,0 +1,283 @@
+"""The :class:`Robot`: a 6-DOF arm, its kinematics, inverse kinematics and dynamics.
+
+Units are SI everywhere: rad, rad/s, rad/s^2, m, kg, kg m^2, N m, A. Every method takes a single
+configuration (shape ``(6,)``) or a batch (shape ``(n, 6)``) and returns a result of matching
+shape; batches are computed in Rust without a Python loop.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from typing import Any, Sequence
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from . import _native
+from .errors import InputError, ModelError
+
+Array = NDArray[np.float64]
+
+
+def _f64(name: str, x: ArrayLike) -> Array:
+    try:
+        a = np.ascontiguousarray(x, dtype=np.float64)
+    except (TypeError, ValueError) as e:
+        raise InputError(f"{name}: expected numbers, got {type(x).__name__} ({e})") from None
+    return a
+
+
+@dataclass(frozen=True)
+class IkStatus:
+    """Why a pose has (no) IK solutions.
+
+    Attributes:
+        reason: ``"solved"``, ``"out_of_reach"`` or ``"outside_limits"``.
+        message: a sentence that says how far off the pose is, or which joint blocks it.
+        count: the number of solutions within the joint limits.
+    """
+
+    reason: str
+    message: str
+    count: int
+
+    @property
+    def ok(self) -> bool:
+        """Whether there is at least one solution."""
+        return self.reason == "solved"
+
+
+class Robot:
+    """A 6-joint serial arm described by a robot file (MDH rows, limits, actuators, links).
+
+    Build one with :meth:`powercube6` (the paper's arm), :meth:`puma560`, :meth:`from_file` or
+    :meth:`from_toml`. A robot never changes; :meth:`with_payload` returns a new one.
+    """
+
+    dof = 6
+
+    def __init__(self, native: Any) -> None:
+        self._r = native
+        self._d: dict[str, Any] = native.to_dict()
+
+    # -- construction ---------------------------------------------------------------------------
+    @classmethod
+    def powercube6(cls) -> "Robot":
+        """The paper's arm of six Amtec PowerCube modules (Tables I-V)."""
+        return cls(_native.Robot.builtin("powercube6"))
+
+    @classmethod
+    def puma560(cls) -> "Robot":
+        """The PUMA 560 in Craig's MDH form."""
+        return cls(_native.Robot.builtin("puma560"))
+
+    @classmethod
+    def builtin(cls, name: str) -> "Robot":
+        """A built-in robot by name (see :func:`builtin_names`)."""
+        return cls(_native.Robot.builtin(name))
+
+    @classmethod
+    def from_toml(cls, text: str, origin: str = "<string>") -> "Robot":
+        """A robot from the text of a robot file; ``origin`` names it in error messages."""
+        return cls(_native.Robot.from_toml(text, origin))
+
+    @classmethod
+    def from_file(cls, path: str | os.PathLike[str]) -> "Robot":
+        """A robot from a TOML robot file; errors name the file, the key and the joint."""
+        p = os.fspath(path)
+        try:
+            with open(p, encoding="utf-8") as f:
+                text = f.read()
+        except OSError as e:
+            raise ModelError(f"{p}: cannot read the robot file: {e.strerror}", origin=p, key="(file)") from None
+        except UnicodeDecodeError:
+            raise ModelError(f"{p}: the robot file is not UTF-8 text", origin=p, key="(file)") from None
+        return cls.from_toml(text, p)
+
+    @classmethod
+    def load(cls, name_or_path: str | os.PathLike[str]) -> "Robot":
+        """A built-in robot by name, or a robot file by path."""
+        s = os.fspath(name_or_path)
+        if s in builtin_names():
+            return cls.builtin(s)
+        return cls.from_file(s)
+
+    def with_payload(self, mass: float, com: Sequence[float], inertia: ArrayLike) -> "Robot":
+        """A copy with a payload at the flange: mass (kg), com (m, flange frame), inertia about
+        the com (3x3, kg m^2)."""
+        i = _f64("inertia", inertia)
+        if i.shape != (3, 3):
+            raise InputError(f"inertia: expected shape (3, 3), got {i.shape}")
+        c = _f64("com", com)
+        if c.shape != (3,):
+            raise InputError(f"com: expected shape (3,), got {c.shape}")
+        return Robot(self._r.with_payload(float(mass), c.tolist(), i.tolist()))
+
+    # -- description ----------------------------------------------------------------------------
+    @property
+    def name(self) -> str:
+        """The robot's name."""
+        return str(self._d["name"])
+
+    @property
+    def description(self) -> str:
+        """One line about the robot."""
+        return str(self._d["description"])
+
+    @property
+    def joint_names(self) -> list[str]:
+        """The six joint names."""
+        return [j["name"] for j in self._d["joints"]]
+
+    def _joint_values(self, *path: str) -> Array:
+        out = []
+        for j in self._d["joints"]:
+            v: Any = j
+            for k in path:
+                v = v[k]
+            out.append(v)
+        return np.array(out, dtype=np.float64)
+
+    @property
+    def q_min(self) -> Array:
+        """Lower joint limits, rad, shape (6,)."""
+        return self._joint_values("q_min")
+
+    @property
+    def q_max(self) -> Array:
+        """Upper joint limits, rad, shape (6,)."""
+        return self._joint_values("q_max")
+
+    @property
+    def mdh(self) -> Array:
+        """MDH rows (Craig), shape (6, 4): alpha_{i-1} (rad), a_{i-1} (m), d_i (m), theta offset (rad)."""
+        return np.stack([self._joint_values(k) for k in ("alpha", "a", "d", "theta_offset")], axis=1)
+
+    @property
+    def gravity_vector(self) -> Array:
+        """Gravity in the base frame, m/s^2, shape (3,)."""
+        return np.array(self._d["gravity"], dtype=np.float64)
+
+    def actuator(self, field: str) -> Array:
+        """One actuator field for every joint, shape (6,): ``max_velocity`` (rad/s),
+        ``max_acceleration`` (rad/s^2), ``max_jerk`` (rad/s^3), ``max_current`` (A),
+        ``max_torque`` (N m), ``gear_ratio``, ``igap`` (A), ``kb`` (s A/rad, motor side),
+        ``km`` (A/(N m), motor side)."""
+        known = ("max_velocity", "max_acceleration", "max_jerk", "max_current", "max_torque",
+                 "gear_ratio", "igap", "kb", "km")
+        if field not in known:
+            raise InputError(f"actuator field {field!r} unknown; known: {', '.join(known)}")
+        return self._joint_values("actuator", field)
+
+    @property
+    def modules(self) -> list[str]:
+        """Module type of each joint, e.g. ``PR-090``."""
+        return [j["actuator"]["module"] for j in self._d["joints"]]
+
+    def to_dict(self) -> dict[str, Any]:
+        """Everything in the robot as plain data, SI units."""
+        return self._r.to_dict()
+
+    def to_urdf(self) -> str:
+        """The robot as a URDF document that Pinocchio and other tools load."""
+        return str(_native.to_urdf(self._r))
+
+    def __repr__(self) -> str:
+        return f"Robot({self.name!r})"
+
+    # -- kinematics -----------------------------------------------------------------------------
+    def fk(self, q: ArrayLike) -> Array:
+        """Flange pose in the base frame: q (6,) rad -> (4, 4); q (n, 6) -> (n, 4, 4)."""
+        return _native.fk(self._r, _f64("q", q))
+
+    def link_poses(self, q: ArrayLike) -> Array:
+        """Poses of the six link frames: q (6,) -> (6, 4, 4); q (n, 6) -> (n, 6, 4, 4)."""
+        return _native.link_poses(self._r, _f64("q", q))
+
+    def jacobian(self, q: ArrayLike) -> Array:
+        """Geometric Jacobian of the flange in the base frame: (6, 6) or (n, 6, 6).
+
+        Rows 0-2 give the flange origin's linear velocity (m/s), rows 3-5 its angular velocity
+        (rad/s), per unit joint velocity (rad/s)."""
+        return _native.jacobian(self._r, _f64("q", q))
+
+    # -- inverse kinematics ---------------------------------------------------------------------
+    def ik(self, T: ArrayLike, q_ref: ArrayLike | None = None) -> Array | list[Array]:
+        """Every solution within the joint limits, rad.
+
+        Args:
+            T: flange pose(s) in the base frame, (4, 4) or (n, 4, 4).
+            q_ref: reference configuration (6,) or (n, 6) that fixes the free angle at singular
+                poses (default zeros).
+
+        Returns:
+            (k, 6) with k <= 8 for arms whose joint ranges are at most 2 pi (every angle
+            representation that fits the limits is listed); a list of those for a batch. An
+            unreachable pose gives k = 0: :meth:`ik_status` says why.
+        """
+        ref = None if q_ref is None else _f64("q_ref", q_ref)
+        return _native.ik(self._r, _f64("T", T), ref)
+
+    def ik_status(self, T: ArrayLike) -> IkStatus | list[IkStatus]:
+        """Why a pose has (no) solutions: an :class:`IkStatus`, or a list for a batch."""
+        s = _native.ik_status(self._r, _f64("T", T))
+        if isinstance(s, list):
+            return [IkStatus(*x) for x in s]
+        return IkStatus(*s)
+
+    def ik_nearest(self, T: ArrayLike, q_ref: ArrayLike, weights: ArrayLike | None = None) -> Array:
+        """The valid solution closest to ``q_ref`` (the paper's selection rule), rad.
+
+        Args:
+            T: (4, 4) or (n, 4, 4) flange pose(s).
+            q_ref: (6,) or (n, 6) reference configuration(s), rad.
+            weights: optional (6,) non-negative weights of the squared joint distances.
+
+        Raises:
+            IkError: no solution within the limits; ``reason`` and the message say why (and
+                ``index`` names the pose of a batch).
+        """
+        w = None
+        if weights is not None:
+            wa = _f64("weights", weights)
+            if wa.shape != (6,):
+                raise InputError(f"weights: expected shape (6,), got {wa.shape}")
+            w = [float(x) for x in wa]
+        return _native.ik_nearest(self._r, _f64("T", T), _f64("q_ref", q_ref), w)
+
+    # -- dynamics -------------------------------------------------------------------------------
+    def rnea(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> Array:
+        """Inverse dynamics: joint torques (N m) for q (rad), qd (rad/s), qdd (rad/s^2),
+        gravity and friction included; (6,) or (n, 6)."""
+        return _native.rnea(self._r, _f64("q", q), _f64("qd", qd), _f64("qdd", qdd))
+
+    def gravity(self, q: ArrayLike) -> Array:
+        """Gravity torques G(q), N m."""
+        return _native.gravity(self._r, _f64("q", q))
+
+    def coriolis(self, q: ArrayLike, qd: ArrayLike) -> Array:
+        """Coriolis and centripetal torques C(q, qd) qd, N m."""
+        return _native.coriolis(self._r, _f64("q", q), _f64("qd", qd))
+
+    def nonlinear_effects(self, q: ArrayLike, qd: ArrayLike) -> Array:
+        """C(q, qd) qd + F(qd) + G(q), N m: the torques at zero acceleration."""
+        return _native.nonlinear_effects(self._r, _f64("q", q), _f64("qd", qd))
+
+    def mass_matrix(self, q: ArrayLike) -> Array:
+        """Joint-space inertia matrix M(q) (CRBA), kg m^2: (6, 6) or (n, 6, 6)."""
+        return _native.mass_matrix(self._r, _f64("q", q))
+
+    def forward_dynamics(self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> Array:
+        """Joint accelerations (rad/s^2) produced by torques tau (N m) at q, qd."""
+        return _native.forward_dynamics(self._r, _f64("q", q), _f64("qd", qd), _f64("tau", tau))
+
+
+def builtin_names() -> list[str]:
+    """Names of the built-in robot files."""
+    return list(_native.builtin_robot_names())
+
+
+def builtin_toml(name: str) -> str:
+    """The TOML text of a built-in robot file (a starting point for your own)."""
+    return str(_native.builtin_robot_toml(name))
