@@ -1,0 +1,108 @@
+"""The ``cubearm`` command: outputs checked against the library and the paper-notes' check pose;
+user errors end with one line and status 2, never a traceback."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import cubearm
+
+
+def run(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "cubearm.cli", *args], capture_output=True, text=True, cwd=cwd)
+
+
+def test_fk_json_matches_the_check_pose() -> None:
+    p = run("fk", "0", "0", "0", "0", "0", "0", "--json")
+    assert p.returncode == 0, p.stderr
+    d = json.loads(p.stdout)
+    assert np.allclose(d["position_m"], [0.29, 0.0, 0.987], atol=1e-12)
+    assert np.allclose(np.array(d["matrix"])[:3, :3], np.eye(3), atol=1e-12)
+
+
+def test_ik_json_solutions_reproduce_the_pose() -> None:
+    r = cubearm.Robot.powercube6()
+    p = run("ik", "--xyz", "0.4", "0.2", "0.6", "--rpy", "0", "90", "0", "--json")
+    assert p.returncode == 0, p.stderr
+    d = json.loads(p.stdout)
+    sols = np.radians(np.array(d["solutions"]))
+    assert len(sols) == 8
+    target = r.fk(sols[0])
+    assert np.allclose(target[:3, 3], [0.4, 0.2, 0.6], atol=1e-9)
+    assert np.allclose(r.fk(sols), target, atol=1e-9)
+
+
+def test_ik_near_gives_one_solution() -> None:
+    p = run("ik", "--xyz", "0.4", "0.2", "0.6", "--rpy", "0", "90", "0", "--near", "47", "35", "31", "-47", "87", "3", "--json")
+    assert p.returncode == 0, p.stderr
+    sols = json.loads(p.stdout)["solutions"]
+    assert len(sols) == 1
+    assert np.allclose(sols[0], [47.5415, 35.5855, 31.5432, -47.6126, 87.2724, 2.9845], atol=1e-3)
+
+
+def test_unreachable_ik_exits_2_with_reason() -> None:
+    p = run("ik", "--xyz", "3", "0", "0")
+    assert p.returncode == 2
+    assert "out of reach" in p.stdout
+
+
+@pytest.mark.parametrize(
+    "args, needle",
+    [
+        (("fk", "0", "0", "0", "0", "0", "0", "--robot", "missing.toml"), "missing.toml: cannot read the robot file"),
+        (("ik", "--matrix", *["1"] * 16), "pose's last row must be [0, 0, 0, 1]"),
+        (("ik",), "give the target as --xyz"),
+    ],
+)
+def test_user_errors_are_one_line(args: tuple[str, ...], needle: str) -> None:
+    p = run(*args)
+    assert p.returncode == 2
+    assert "Traceback" not in p.stderr
+    assert needle in p.stderr
+    assert p.stderr.count("\n") == 1
+
+
+def test_bad_robot_file_names_key(tmp_path: Path) -> None:
+    f = tmp_path / "arm.toml"
+    f.write_text(cubearm.builtin_toml("powercube6").replace("mass = 2.55", "mass = -2.55"))
+    p = run("robot", "show", "--robot", str(f))
+    assert p.returncode == 2
+    assert f"{f}: joint 3 (joint3) link: mass must be >= 0 kg, got -2.55" in p.stderr
+
+
+def test_robot_show_json_is_si() -> None:
+    p = run("robot", "show", "--json", "--robot", "puma560")
+    d = json.loads(p.stdout)
+    assert d["name"] == "puma560"
+    assert d["joints"][2]["a"] == 0.4318
+    assert d["joints"][0]["q_max"] == pytest.approx(np.radians(160))
+
+
+def test_robot_show_toml_round_trips() -> None:
+    p = run("robot", "show", "--toml")
+    r = cubearm.Robot.from_toml(p.stdout)
+    assert np.allclose(r.fk(np.zeros(6)), cubearm.Robot.powercube6().fk(np.zeros(6)))
+
+
+def test_export_urdf_writes_a_file_pinocchio_loads(tmp_path: Path) -> None:
+    pin = pytest.importorskip("pinocchio")
+    out = tmp_path / "sub" / "arm.urdf"
+    p = run("export-urdf", "-o", str(out))
+    assert p.returncode == 0, p.stderr
+    model = pin.buildModelFromUrdf(str(out))
+    assert model.nq == 6
+    assert not list(out.parent.glob(".arm.urdf.*"))  # no temporary file left behind
+
+
+def test_demo_writes_the_report(tmp_path: Path) -> None:
+    p = run("demo", "--out", str(tmp_path / "out"))
+    assert p.returncode == 0, p.stderr
+    report = (tmp_path / "out" / "report.md").read_text()
+    assert "powercube6" in report
+    assert "Not built yet" in report or "not built" in report.lower()
