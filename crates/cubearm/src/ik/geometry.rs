@@ -31,9 +31,22 @@ pub struct OpwGeometry {
     pub d6: f64,
     /// Joint angle offsets, rad.
     pub offsets: [f64; DOF],
+    /// `RotX(alpha_1)`.
+    pub x1: Matrix3<f64>,
+    /// `RotX(alpha_2) RotX(alpha_3)`: with joint 2 and 3 axes parallel, `RotX(alpha_2) Rz(t3) =
+    /// Rz(cos(alpha_2) t3) RotX(alpha_2)`, so R_03 RotX(alpha_3) needs one rotation about z.
+    pub x23: Matrix3<f64>,
+    /// `a_3`, m.
+    pub a3: f64,
+    /// `sin(alpha_3) d_4`, m.
+    pub sd4: f64,
 }
 
 const TOL: f64 = 1e-9;
+
+fn rot_x(s: f64, c: f64) -> Matrix3<f64> {
+    Matrix3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c)
+}
 
 impl OpwGeometry {
     /// Derives the geometry, or names the joint (0-based) whose row breaks the class.
@@ -105,6 +118,10 @@ impl OpwGeometry {
             s_wrist: [s3, s4, s5],
             d6: m(5).d,
             offsets: std::array::from_fn(|i| m(i).theta_offset),
+            x1: rot_x(m(1).sin_alpha, m(1).cos_alpha),
+            x23: rot_x(m(2).sin_alpha, m(2).cos_alpha) * rot_x(m(3).sin_alpha, m(3).cos_alpha),
+            a3,
+            sd4: s3 * d4,
         })
     }
 }

@@ -4,7 +4,7 @@ use super::solve::{solve_branches, Unreachable};
 use crate::error::{Error, Result};
 use crate::kinematics::Frame;
 use crate::model::{Robot, DOF};
-use std::f64::consts::PI;
+use std::f64::consts::{PI, TAU};
 use std::fmt;
 
 /// The outcome of an IK call: how many solutions, or why there are none.
@@ -117,18 +117,27 @@ fn representations(raw: &[f64; DOF], lo: &[f64; DOF], hi: &[f64; DOF], out: &mut
     let mut options: [[f64; 4]; DOF] = [[0.0; 4]; DOF];
     let mut counts = [0usize; DOF];
     for j in 0..DOF {
-        let kmin = ((lo[j] - LIMIT_TOL - raw[j]) / (2.0 * PI)).ceil() as i64;
-        let kmax = ((hi[j] + LIMIT_TOL - raw[j]) / (2.0 * PI)).floor() as i64;
-        for k in kmin..=kmax {
-            if counts[j] < 4 {
-                let x = (raw[j] + 2.0 * PI * k as f64).clamp(lo[j], hi[j]);
-                options[j][counts[j]] = x;
-                counts[j] += 1;
-            }
+        let (a, b) = (lo[j] - LIMIT_TOL, hi[j] + LIMIT_TOL);
+        // the first shift k with raw + k 2pi >= a: ceil by truncation (ceil and floor are
+        // library calls on baseline x86-64, and this runs 48 times per IK call)
+        let t = (a - raw[j]) / TAU;
+        let mut k = t as i64;
+        if (k as f64) < t {
+            k += 1;
+        }
+        let mut x = raw[j] + TAU * k as f64;
+        while x <= b && counts[j] < 4 {
+            options[j][counts[j]] = x.max(lo[j]).min(hi[j]);
+            counts[j] += 1;
+            x += TAU;
         }
         if counts[j] == 0 {
             return;
         }
+    }
+    if counts.iter().all(|&c| c == 1) {
+        out.push(std::array::from_fn(|j| options[j][0]));
+        return;
     }
     let mut idx = [0usize; DOF];
     loop {
@@ -148,11 +157,18 @@ fn representations(raw: &[f64; DOF], lo: &[f64; DOF], hi: &[f64; DOF], out: &mut
     }
 }
 
+fn same(a: &[f64; DOF], b: &[f64; DOF]) -> bool {
+    let mut d = 0.0f64;
+    for j in 0..DOF {
+        d = d.max((a[j] - b[j]).abs());
+    }
+    d < SAME
+}
+
 fn dedupe(out: &mut Vec<[f64; DOF]>) {
-    let mut i = 0;
+    let mut i = 1;
     while i < out.len() {
-        let dup = (0..i).any(|k| (0..DOF).all(|j| (out[k][j] - out[i][j]).abs() < SAME));
-        if dup {
+        if out[..i].iter().any(|k| same(k, &out[i])) {
             out.swap_remove(i);
         } else {
             i += 1;

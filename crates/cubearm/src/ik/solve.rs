@@ -38,18 +38,24 @@ pub enum Unreachable {
 
 const SING: f64 = 1e-12;
 
-/// `atan2` wrapped to (-pi, pi] after subtracting an offset.
+/// Wraps an angle to (-pi, pi]. Branch angles are sums of a few atan2 values, so a couple of
+/// subtractions replace a (much slower) `fmod`.
 #[inline]
 fn wrap(x: f64) -> f64 {
-    let pi = std::f64::consts::PI;
-    let mut y = x % (2.0 * pi);
-    if y <= -pi {
-        y += 2.0 * pi;
-    } else if y > pi {
-        y -= 2.0 * pi;
+    use std::f64::consts::{PI, TAU};
+    let mut y = x;
+    while y > PI {
+        y -= TAU;
+    }
+    while y <= -PI {
+        y += TAU;
     }
     y
 }
+
+/// Below this `|sin(q5)|` the closed-form q6 loses digits; q6 then comes from the residual
+/// rotation instead.
+const WRIST_NEAR: f64 = 1e-6;
 
 /// Every closed-form solution for the flange pose `target` (base frame).
 ///
@@ -101,17 +107,23 @@ pub fn solve_branches(robot: &Robot, target: &Frame, q_ref: &[f64; DOF]) -> Bran
             }
             continue;
         }
+        // (RotX(alpha_0) Rz(t1) RotX(alpha_1))^T R_06, shared by both elbows
+        let rz1 = Matrix3::new(co, -s, 0.0, s, co, 0.0, 0.0, 0.0, 1.0);
+        let n = (g.base.r * rz1 * g.x1).transpose() * target.r;
         let ac = kappa.clamp(-1.0, 1.0).acos();
         let elbows: &[f64] = if ac < SING { &[0.0] } else { &[ac, -ac] };
         for &e in elbows {
             let t3 = g.forearm_angle + e;
             let (s3t, c3t) = t3.sin_cos();
-            let (a3, sd4) = (l * g.forearm_angle.cos(), l * g.forearm_angle.sin());
-            let px2 = a2 + c3t * a3 + s3t * sd4;
-            let py2 = g.c2 * (s3t * a3 - c3t * sd4);
+            let px2 = a2 + c3t * g.a3 + s3t * g.sd4;
+            let py2 = g.c2 * (s3t * g.a3 - c3t * g.sd4);
             let t2 = v.atan2(u) - py2.atan2(px2);
             let q123 = [t1 - g.offsets[0], t2 - g.offsets[1], t3 - g.offsets[2]];
-            wrist(robot, target, q123, q_ref, &mut out);
+            // R_03 RotX(alpha_3) = [RotX(a0) Rz(t1) RotX(a1)] Rz(t2 + c2 t3) [RotX(a2) RotX(a3)]
+            let (sp, cp) = (t2 + g.c2 * t3).sin_cos();
+            let rzt = Matrix3::new(cp, sp, 0.0, -sp, cp, 0.0, 0.0, 0.0, 1.0);
+            let m = g.x23.transpose() * (rzt * n);
+            wrist(robot, &m, q123, q_ref, &mut out);
         }
     }
     if out.len > 0 {
@@ -120,18 +132,11 @@ pub fn solve_branches(robot: &Robot, target: &Frame, q_ref: &[f64; DOF]) -> Bran
     out
 }
 
-/// Adds the one or two wrist solutions for the arm joints `q123` (rad).
-fn wrist(robot: &Robot, target: &Frame, q123: [f64; 3], q_ref: &[f64; DOF], out: &mut Branches) {
+/// Adds the one or two wrist solutions for the arm joints `q123` (rad), given
+/// `m = (R_03 RotX(alpha_3))^T R_06 = Rz(t4) RotX(alpha_4) Rz(t5) RotX(alpha_5) Rz(t6)`.
+fn wrist(robot: &Robot, m: &Matrix3<f64>, q123: [f64; 3], q_ref: &[f64; DOF], out: &mut Branches) {
     let g = &robot.opw;
     let j = &robot.joints;
-    let mut r = g.base.r;
-    for (i, &q) in q123.iter().enumerate() {
-        let t = mdh_transform(&j[i].mdh, q);
-        r = if i == 0 { t.r } else { r * t.r };
-    }
-    // frame 4 at q4 = -offset: R_03 RotX(alpha_3)
-    let r_pre4 = r * mdh_transform(&j[3].mdh, -g.offsets[3]).r;
-    let m = r_pre4.transpose() * target.r;
     let [_, s4, s5] = g.s_wrist;
     let c5 = -s4 * s5 * m[(2, 2)];
     let hyp = m[(0, 2)].hypot(m[(1, 2)]);
@@ -151,7 +156,7 @@ fn wrist(robot: &Robot, target: &Frame, q123: [f64; 3], q_ref: &[f64; DOF], out:
         let r45 = rz4
             * mdh_transform(&j[4].mdh, t5 - g.offsets[4]).r
             * mdh_transform(&j[5].mdh, -g.offsets[5]).r;
-        let rest = r45.transpose() * m;
+        let rest = r45.transpose() * *m;
         let t6 = rest[(1, 0)].atan2(rest[(0, 0)]);
         let q = [
             wrap(q123[0]),
@@ -169,12 +174,32 @@ fn wrist(robot: &Robot, target: &Frame, q123: [f64; 3], q_ref: &[f64; DOF], out:
     if hyp < SING {
         let t4 = q_ref[3] + g.offsets[3];
         push(t4, if c5 >= 0.0 { 0.0 } else { std::f64::consts::PI });
-    } else {
+    } else if hyp < WRIST_NEAR {
         for sign in [1.0, -1.0] {
             let t5 = (sign * hyp).atan2(c5);
             let k = s5 * sign;
             let t4 = (k * m[(1, 2)]).atan2(k * m[(0, 2)]);
             push(t4, t5);
+        }
+    } else {
+        // closed form: M[2][0] = s4 sin(t5) cos(t6), M[2][1] = -s4 sin(t5) sin(t6); the flipped
+        // wrist is (t4 + pi, -t5, t6 + pi)
+        let t5 = hyp.atan2(c5);
+        let t4 = (s5 * m[(1, 2)]).atan2(s5 * m[(0, 2)]);
+        let t6 = (-s4 * m[(2, 1)]).atan2(s4 * m[(2, 0)]);
+        let pi = std::f64::consts::PI;
+        for (a, b, c) in [(t4, t5, t6), (t4 + pi, -t5, t6 + pi)] {
+            if out.len < 8 {
+                out.q[out.len] = [
+                    wrap(q123[0]),
+                    wrap(q123[1]),
+                    wrap(q123[2]),
+                    wrap(a - g.offsets[3]),
+                    wrap(b - g.offsets[4]),
+                    wrap(c - g.offsets[5]),
+                ];
+                out.len += 1;
+            }
         }
     }
 }
