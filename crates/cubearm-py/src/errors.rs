@@ -35,6 +35,7 @@ pub fn to_py(py: Python<'_>, e: Error) -> PyErr {
             py_error(py, "IkError", msg, &[("reason", reason.into())])
         }
         Error::Dynamics(_) => py_error(py, "DynamicsError", msg, &[]),
+        Error::Plan(_) => py_error(py, "PlanningError", msg, &[]),
     }
 }
 

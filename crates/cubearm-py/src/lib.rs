@@ -1,6 +1,6 @@
 //! `cubearm._native`: thin PyO3 bindings over the `cubearm` core crate.
 //!
-//! One file per core module (model, kinematics, ik, dynamics, urdf); errors map to the Python
+//! One file per core module (model, kinematics, ik, dynamics, spline, planner, urdf); errors map to the Python
 //! `cubearm.CubearmError` hierarchy in `errors.rs`. Every entry point validates shapes and
 //! finiteness before calling the core, releases the GIL for batch work, and turns a Rust panic
 //! into `cubearm.CubearmError` instead of letting it cross into Python.
@@ -11,6 +11,8 @@ mod errors;
 mod ik;
 mod kinematics;
 mod model;
+mod planner;
+mod spline;
 mod urdf;
 
 use pyo3::prelude::*;
@@ -22,6 +24,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     kinematics::register(m)?;
     ik::register(m)?;
     dynamics::register(m)?;
+    spline::register(m)?;
+    planner::register(m)?;
     urdf::register(m)?;
     Ok(())
 }

@@ -9,6 +9,9 @@
 //! * [`kinematics`]: forward kinematics and the Jacobian (II-B);
 //! * [`ik`]: closed-form inverse kinematics, all solutions within the limits (II-B);
 //! * [`dynamics`]: inverse dynamics, mass matrix, forward dynamics (II-C);
+//! * [`spline`]: rest-to-rest cubic splines through via-points, with derivatives w.r.t. the
+//!   interval lengths (III);
+//! * [`planner`]: the time-jerk objective and every constraint family with gradients (III);
 //! * [`urdf`]: export to URDF, for other tools.
 //!
 //! ```
@@ -25,6 +28,8 @@ pub mod error;
 pub mod ik;
 pub mod kinematics;
 pub mod model;
+pub mod planner;
+pub mod spline;
 pub mod urdf;
 
 pub use error::{Error, Result};

@@ -1,0 +1,259 @@
+//! The planning problem handed to SciPy: objective, constraints and their gradients w.r.t. h.
+
+use crate::arrays::output;
+use crate::errors::{guard, input, to_py};
+use crate::model::PyRobot;
+use crate::spline::{via_matrix, PySpline};
+use cubearm::planner::{
+    dense_check, t_star, total_current, CandidateKind, CurrentMode, JointLimits, Limits, Options,
+    Problem, Weights,
+};
+use cubearm::{Robot, DOF};
+use numpy::{PyArrayDyn, PyReadonlyArrayDyn};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+/// Per-joint limits (SI) for the planner: velocity, acceleration, jerk, position min and max.
+type JointArrays = ([f64; DOF], [f64; DOF], [f64; DOF], [f64; DOF], [f64; DOF]);
+
+fn limits(robot: &Robot, l: &JointArrays, current: f64) -> cubearm::Result<Limits> {
+    let joints = (0..DOF)
+        .map(|j| {
+            let a = &robot.joints[j].actuator;
+            JointLimits {
+                velocity: l.0[j],
+                acceleration: l.1[j],
+                jerk: l.2[j],
+                position_min: l.3[j],
+                position_max: l.4[j],
+                i_gap: a.igap,
+                kb: a.kb,
+                km: a.km,
+                gear: a.gear_ratio,
+            }
+        })
+        .collect();
+    Ok(Limits::new(joints, current)?)
+}
+
+fn kind_name(k: CandidateKind) -> String {
+    match k {
+        CandidateKind::Start => "start".into(),
+        CandidateKind::End => "end".into(),
+        CandidateKind::VelocityZero { joint } => format!("velocity_zero:{}", joint + 1),
+        CandidateKind::WeightedZero => "weighted_zero".into(),
+        CandidateKind::Sample => "sample".into(),
+    }
+}
+
+/// The NLP for fixed via-points (wrapped by `cubearm.plan`).
+#[pyclass(name = "PlanProblem", module = "cubearm._native")]
+pub struct PyPlanProblem {
+    inner: Problem<Robot>,
+}
+
+#[pymethods]
+impl PyPlanProblem {
+    /// Args: robot; via_points (m + 1, 6) rad; limits (velocity, acceleration, jerk, position
+    /// min, position max), each (6,), SI; current_limit A (None: no current rows); kt, kj;
+    /// current_mode "candidates" | "dense"; dense_samples per interval; abs_torque.
+    #[new]
+    #[pyo3(signature = (robot, via_points, limits_si, current_limit, kt, kj, current_mode, dense_samples, abs_torque))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        robot: &PyRobot,
+        via_points: PyReadonlyArrayDyn<'_, f64>,
+        limits_si: JointArrays,
+        current_limit: Option<f64>,
+        kt: f64,
+        kj: f64,
+        current_mode: &str,
+        dense_samples: usize,
+        abs_torque: bool,
+    ) -> PyResult<Self> {
+        guard(py, || {
+            let via = via_matrix(py, &via_points)?;
+            let mode = match (current_limit, current_mode) {
+                (None, _) => CurrentMode::Off,
+                (Some(_), "candidates") => CurrentMode::Candidates,
+                (Some(_), "dense") => CurrentMode::Dense { samples: dense_samples },
+                (Some(_), other) => {
+                    return Err(input(
+                        py,
+                        format!("current_mode must be 'candidates' or 'dense', got {other:?}"),
+                    ))
+                }
+            };
+            // with no current rows the limit is never read; any valid value will do
+            let lim = limits(&robot.inner, &limits_si, current_limit.unwrap_or(1.0))
+                .map_err(|e| to_py(py, e))?;
+            let options = Options { abs_torque, current: mode };
+            let weights = Weights { k_t: kt, k_j: kj };
+            Problem::new(&via, lim, weights, options, robot.inner.clone())
+                .map(|inner| PyPlanProblem { inner })
+                .map_err(|e| to_py(py, e.into()))
+        })
+    }
+
+    /// Number of variables (intervals), m + 2.
+    #[getter]
+    fn n_vars(&self) -> usize {
+        self.inner.n_vars()
+    }
+
+    /// Row ranges of the constraint families: {family: (start, stop)}; rows of the kinematic
+    /// families are joint-major (joint j, interval i) -> j * intervals + i (position: two rows,
+    /// min then max, per joint and interval).
+    fn layout<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let l = self.inner.layout();
+        let d = PyDict::new(py);
+        for (k, r) in [
+            ("velocity", &l.velocity),
+            ("acceleration", &l.acceleration),
+            ("jerk", &l.jerk),
+            ("position", &l.position),
+            ("current", &l.current),
+        ] {
+            d.set_item(k, (r.start, r.end))?;
+        }
+        Ok(d)
+    }
+
+    /// Objective, gradient (m + 2,), constraints g >= 0 (rows,), Jacobian (rows, m + 2) at h (s).
+    #[allow(clippy::type_complexity)]
+    fn evaluate<'py>(
+        &mut self,
+        py: Python<'py>,
+        h: Vec<f64>,
+    ) -> PyResult<(
+        f64,
+        Bound<'py, PyArrayDyn<f64>>,
+        Bound<'py, PyArrayDyn<f64>>,
+        Bound<'py, PyArrayDyn<f64>>,
+    )> {
+        guard(py, || {
+            let n = self.inner.n_vars();
+            let e = self.inner.evaluate(&h).map_err(|e| to_py(py, e.into()))?;
+            let rows = e.constraints.len();
+            Ok((
+                e.objective,
+                output(py, e.gradient.clone(), n, &[n], false),
+                output(py, e.constraints.clone(), rows, &[rows], false),
+                output(py, e.jacobian.clone(), rows, &[rows, n], false),
+            ))
+        })
+    }
+
+    /// After `evaluate`: per interval (t* s, kind, current at t* A) of the current rows.
+    fn t_star(&self) -> Vec<(f64, String, f64)> {
+        let sc = self.inner.current_scratch();
+        sc.t_star()
+            .iter()
+            .zip(sc.currents())
+            .map(|(c, i)| (c.t, kind_name(c.kind), *i))
+            .collect()
+    }
+
+    /// The spline at the last evaluated h.
+    fn spline(&self) -> PySpline {
+        PySpline {
+            inner: self.inner.spline().clone(),
+        }
+    }
+}
+
+/// The paper's t*_i of every interval: (t* s, kind, velocity sum A) (no torque needed).
+#[pyfunction]
+fn spline_t_star(py: Python<'_>, robot: &PyRobot, spline: &PySpline) -> PyResult<Vec<(f64, String, f64)>> {
+    guard(py, || {
+        let l = limits(&robot.inner, &robot_limits(&robot.inner), 1.0).map_err(|e| to_py(py, e))?;
+        Ok((0..spline.inner.interval_count())
+            .map(|i| {
+                let c = t_star(&spline.inner, &l, i);
+                (c.t, kind_name(c.kind), c.velocity_sum)
+            })
+            .collect())
+    })
+}
+
+fn robot_limits(r: &Robot) -> JointArrays {
+    let f = |g: &dyn Fn(usize) -> f64| std::array::from_fn(|j| g(j));
+    (
+        f(&|j| r.joints[j].actuator.max_velocity),
+        f(&|j| r.joints[j].actuator.max_acceleration),
+        f(&|j| r.joints[j].actuator.max_jerk),
+        f(&|j| r.joints[j].q_min),
+        f(&|j| r.joints[j].q_max),
+    )
+}
+
+/// Predicted current at times t (s): (Igap + velocity part, total with the torque term), A.
+#[pyfunction]
+#[pyo3(signature = (robot, spline, t, abs_torque = true))]
+fn spline_current<'py>(
+    py: Python<'py>,
+    robot: &PyRobot,
+    spline: &PySpline,
+    t: Vec<f64>,
+    abs_torque: bool,
+) -> PyResult<(Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArrayDyn<f64>>)> {
+    guard(py, || {
+        if let Some(i) = t.iter().position(|x| !x.is_finite()) {
+            return Err(input(py, format!("t[{i}] must be finite, got {}", t[i])));
+        }
+        let r = &robot.inner;
+        let l = limits(r, &robot_limits(r), 1.0).map_err(|e| to_py(py, e))?;
+        let s = &spline.inner;
+        let (vel, total): (Vec<f64>, Vec<f64>) = py.detach(|| {
+            let mut qd = [0.0; DOF];
+            t.iter()
+                .map(|&x| {
+                    s.velocity_at(x, &mut qd);
+                    let v: f64 = (0..DOF)
+                        .map(|j| l.joint(j).i_gap + l.joint(j).velocity_weight() * qd[j].abs())
+                        .sum();
+                    (v, total_current(s, &l, r, abs_torque, x))
+                })
+                .unzip()
+        });
+        let n = t.len();
+        Ok((output(py, vel, n, &[n], false), output(py, total, n, &[n], false)))
+    })
+}
+
+/// Dense check at rate_hz: the largest ratio of every quantity to its limit, per joint.
+#[pyfunction]
+fn spline_dense_check<'py>(
+    py: Python<'py>,
+    robot: &PyRobot,
+    spline: &PySpline,
+    limits_si: JointArrays,
+    current_limit: f64,
+    rate_hz: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    guard(py, || {
+        let l = limits(&robot.inner, &limits_si, current_limit).map_err(|e| to_py(py, e))?;
+        let rep = py
+            .detach(|| dense_check(&spline.inner, &l, rate_hz, &robot.inner))
+            .map_err(|e| to_py(py, e.into()))?;
+        let d = PyDict::new(py);
+        d.set_item("velocity", rep.velocity)?;
+        d.set_item("acceleration", rep.acceleration)?;
+        d.set_item("jerk", rep.jerk)?;
+        d.set_item("position", rep.position)?;
+        d.set_item("current", rep.current)?;
+        d.set_item("max_current", rep.max_current)?;
+        d.set_item("max_current_time", rep.max_current_time)?;
+        d.set_item("samples", rep.samples)?;
+        Ok(d)
+    })
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyPlanProblem>()?;
+    m.add_function(wrap_pyfunction!(spline_t_star, m)?)?;
+    m.add_function(wrap_pyfunction!(spline_current, m)?)?;
+    m.add_function(wrap_pyfunction!(spline_dense_check, m)?)?;
+    Ok(())
+}

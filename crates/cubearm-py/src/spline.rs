@@ -1,0 +1,122 @@
+//! The trajectory spline: built from via-points and interval lengths, sampled in batch.
+
+use crate::arrays::output;
+use crate::errors::{guard, input, to_py};
+use cubearm::spline::Spline;
+use cubearm::DOF;
+use nalgebra::DMatrix;
+use numpy::{PyArrayDyn, PyReadonlyArrayDyn};
+use pyo3::prelude::*;
+
+/// A rest-to-rest C2 cubic spline per joint through via-points (two virtual knots inserted).
+#[pyclass(name = "Spline", module = "cubearm._native", frozen)]
+pub struct PySpline {
+    pub inner: Spline,
+}
+
+/// Reads an `(m + 1, 6)` via-point array (rad), checked finite.
+pub fn via_matrix(py: Python<'_>, via: &PyReadonlyArrayDyn<'_, f64>) -> PyResult<DMatrix<f64>> {
+    let v = via.as_array();
+    let s = v.shape();
+    if s.len() != 2 || s[1] != DOF {
+        return Err(input(py, format!("via_points: expected shape (m + 1, 6), got {s:?}")));
+    }
+    if s[0] < 2 {
+        return Err(input(
+            py,
+            format!("via_points: a trajectory needs at least 2 via-points, got {}", s[0]),
+        ));
+    }
+    if let Some((idx, x)) = v.indexed_iter().find(|(_, x)| !x.is_finite()) {
+        return Err(input(py, format!("via_points[{}, {}] must be finite, got {x}", idx[0], idx[1])));
+    }
+    Ok(DMatrix::from_fn(s[0], s[1], |i, j| v[[i, j]]))
+}
+
+fn matrix_out<'py>(py: Python<'py>, m: &DMatrix<f64>) -> Bound<'py, PyArrayDyn<f64>> {
+    let (r, c) = m.shape();
+    let data: Vec<f64> = (0..r).flat_map(|i| (0..c).map(move |j| m[(i, j)])).collect();
+    output(py, data, r, &[r, c], false)
+}
+
+#[pymethods]
+impl PySpline {
+    /// Builds the spline through `via_points` ((m + 1, 6), rad) with interval lengths `h`
+    /// ((m + 2,), s).
+    #[new]
+    fn new(py: Python<'_>, via_points: PyReadonlyArrayDyn<'_, f64>, h: Vec<f64>) -> PyResult<Self> {
+        guard(py, || {
+            let via = via_matrix(py, &via_points)?;
+            Spline::new(&via, &h)
+                .map(|inner| PySpline { inner })
+                .map_err(|e| to_py(py, cubearm::planner::PlanError::Spline(e).into()))
+        })
+    }
+
+    /// Knot times, s, (m + 3,).
+    #[getter]
+    fn knot_times(&self) -> Vec<f64> {
+        self.inner.knot_times().to_vec()
+    }
+
+    /// Interval lengths, s, (m + 2,).
+    #[getter]
+    fn h(&self) -> Vec<f64> {
+        self.inner.h().to_vec()
+    }
+
+    /// Total duration, s.
+    #[getter]
+    fn duration(&self) -> f64 {
+        self.inner.duration()
+    }
+
+    /// Knot positions (virtual knots included), rad, (m + 3, 6).
+    #[getter]
+    fn knot_positions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        matrix_out(py, self.inner.knot_positions())
+    }
+
+    /// Knot accelerations, rad/s^2, (m + 3, 6).
+    #[getter]
+    fn knot_accelerations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        matrix_out(py, self.inner.knot_accelerations())
+    }
+
+    /// Integrated squared jerk of each joint, rad^2/s^5.
+    fn squared_jerk(&self) -> Vec<f64> {
+        (0..DOF).map(|j| self.inner.squared_jerk(j)).collect()
+    }
+
+    /// Position, velocity, acceleration and jerk at times `t` (s, (k,)), each (k, 6). Times
+    /// outside [0, duration] are at rest at the end positions.
+    #[allow(clippy::type_complexity)]
+    fn sample<'py>(
+        &self,
+        py: Python<'py>,
+        t: Vec<f64>,
+    ) -> PyResult<(
+        Bound<'py, PyArrayDyn<f64>>,
+        Bound<'py, PyArrayDyn<f64>>,
+        Bound<'py, PyArrayDyn<f64>>,
+        Bound<'py, PyArrayDyn<f64>>,
+    )> {
+        guard(py, || {
+            if let Some(i) = t.iter().position(|x| !x.is_finite()) {
+                return Err(input(py, format!("t[{i}] must be finite, got {}", t[i])));
+            }
+            let s = py.detach(|| self.inner.sample(&t));
+            Ok((
+                matrix_out(py, &s.position),
+                matrix_out(py, &s.velocity),
+                matrix_out(py, &s.acceleration),
+                matrix_out(py, &s.jerk),
+            ))
+        })
+    }
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PySpline>()?;
+    Ok(())
+}

@@ -1,0 +1,35 @@
+//! Objective and constraint families of the time-jerk optimal planner, with analytic
+//! gradients w.r.t. the interval lengths `h` (paper, section III).
+//!
+//! * [`objective()`]: `J(h) = kT * N * sum(h) + kJ * sum_j int jerk_j^2 dt`.
+//! * Constraint families, each `g(h) >= 0` when feasible, dimensionless, with a dense row-major
+//!   Jacobian: [`velocity`], [`acceleration`], [`jerk`], [`position()`],
+//!   [`current_candidates`] (the paper's `t*_i` method) and [`current_dense`].
+//! * [`Problem`]: builds the spline once per `h` and stacks everything, reusing buffers.
+//! * [`dense_check()`]: validation by dense sampling.
+//!
+//! Every family has a row count independent of `h` (needed by SQP solvers): extremes that
+//! may or may not exist inside an interval are folded into a per-interval maximum.
+
+mod arm;
+mod candidates;
+mod current;
+mod dense_check;
+mod dynamics;
+mod error;
+mod kinematic;
+mod limits;
+mod objective;
+mod position;
+mod problem;
+
+pub use candidates::{t_star, Candidate, CandidateKind};
+pub use current::{current_candidates, current_dense, current_rows, total_current, CurrentScratch};
+pub use dense_check::{dense_check, DenseReport};
+pub use dynamics::{central_differences, InverseDynamics, NoLoad, TorquePartials};
+pub use error::PlanError;
+pub use kinematic::{acceleration, acceleration_rows, jerk, jerk_rows, velocity, velocity_rows};
+pub use limits::{JointLimits, Limits};
+pub use objective::{objective, Weights};
+pub use position::{position, position_rows};
+pub use problem::{CurrentMode, Evaluation, Layout, Options, Problem};

@@ -1,0 +1,73 @@
+//! Errors raised while building a [`Spline`](super::Spline).
+
+use std::fmt;
+
+/// Why a spline could not be built from the given via-points and interval lengths.
+///
+/// Indices are 0-based array positions (`h[2]`, `via[1][0]`); joints in messages are numbered
+/// from 1 as in the paper (`joint 1` is column 0 of the via-point matrix).
+#[derive(Debug, Clone, PartialEq)]
+pub enum SplineError {
+    /// Fewer than two real via-points (rows of the via matrix).
+    TooFewPoints {
+        /// Number of rows given.
+        got: usize,
+    },
+    /// The via matrix has no columns.
+    NoJoints,
+    /// `h` must have one entry per interval: (real points) + 1.
+    WrongIntervalCount {
+        /// Required length of `h`, `m + 2` for `m + 1` real points.
+        expected: usize,
+        /// Length given.
+        got: usize,
+    },
+    /// An interval length is not finite or not > 0 s.
+    BadInterval {
+        /// Position in `h` (0-based).
+        index: usize,
+        /// Offending value, s.
+        value: f64,
+    },
+    /// A via-point coordinate is not finite.
+    NonFiniteVia {
+        /// Row of the via matrix (0-based point index).
+        point: usize,
+        /// Joint number, 1-based.
+        joint: usize,
+        /// Offending value, rad.
+        value: f64,
+    },
+    /// The spline system became numerically singular (a zero pivot); cannot happen for finite
+    /// positive `h`, reported instead of dividing by zero after overflow.
+    Singular,
+}
+
+impl fmt::Display for SplineError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::TooFewPoints { got } => {
+                write!(f, "via: need at least 2 via-points (rows), got {got}")
+            }
+            Self::NoJoints => write!(f, "via: need at least 1 joint (column), got 0"),
+            Self::WrongIntervalCount { expected, got } => write!(
+                f,
+                "h: need {expected} interval lengths (via-points + 1, virtual knots included), got {got}"
+            ),
+            Self::BadInterval { index, value } => {
+                write!(f, "h[{index}]: interval length must be finite and > 0 s, got {value}")
+            }
+            Self::NonFiniteVia {
+                point,
+                joint,
+                value,
+            } => write!(
+                f,
+                "via[{point}] joint {joint}: position must be finite, got {value}"
+            ),
+            Self::Singular => write!(f, "h: spline system is numerically singular"),
+        }
+    }
+}
+
+impl std::error::Error for SplineError {}

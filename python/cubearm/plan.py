@@ -1,0 +1,454 @@
+"""Time-jerk optimal trajectories through joint via-points (the paper's section III).
+
+:func:`plan` minimises ``J(h) = kT * N * sum(h) + kJ * sum_j integral(jerk_j^2) dt`` over the
+interval lengths ``h`` of rest-to-rest cubic splines through the via-points, under velocity,
+acceleration, jerk, position and total motor-current limits. The spline, the objective, every
+constraint and their analytic gradients with respect to ``h`` are computed in Rust; SciPy's SLSQP
+(the analogue of the paper's fmincon) or trust-constr solves the NLP.
+
+Every returned trajectory passes a dense check of every limit; where the solver's answer misses
+one by a little (the paper's candidate current method can underestimate the true peak between
+candidates), the whole trajectory is slowed down uniformly until it passes, and the factor is
+recorded in :attr:`Trajectory.stats`. A limit that cannot be met raises :class:`PlanningError`.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass, field
+from typing import Any, Mapping
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.optimize import NonlinearConstraint, minimize
+
+from . import _native
+from ._io import write_atomic
+from .errors import InputError, PlanningError
+from .robot import Robot
+
+Array = NDArray[np.float64]
+
+H_MIN, H_MAX = 0.001, 20.0  # s, the paper's bounds on every interval
+LIMIT_KEYS = ("velocity", "acceleration", "jerk", "position")
+#: Relative slack of the dense check: a ratio up to 1 + CHECK_TOL passes.
+CHECK_TOL = 1e-6
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Per-joint limits used by the planner, SI units.
+
+    Attributes:
+        velocity: (6,) rad/s. acceleration: (6,) rad/s^2. jerk: (6,) rad/s^3.
+        position: (6, 2) rad, min and max per joint.
+    """
+
+    velocity: Array
+    acceleration: Array
+    jerk: Array
+    position: Array
+
+    @classmethod
+    def from_robot(cls, robot: Robot, overrides: Mapping[str, ArrayLike] | None = None) -> "Limits":
+        """The robot file's limits, with ``overrides`` (keys ``velocity``, ``acceleration``,
+        ``jerk``: (6,); ``position``: (6, 2)) replacing them."""
+        values: dict[str, Array] = {
+            "velocity": robot.actuator("max_velocity"),
+            "acceleration": robot.actuator("max_acceleration"),
+            "jerk": robot.actuator("max_jerk"),
+            "position": np.stack([robot.q_min, robot.q_max], axis=1),
+        }
+        for k, v in (overrides or {}).items():
+            if k not in LIMIT_KEYS:
+                raise InputError(f"limits: unknown key {k!r}; known keys: {', '.join(LIMIT_KEYS)}")
+            a = np.asarray(v, dtype=np.float64)
+            want = (6, 2) if k == "position" else (6,)
+            if a.shape != want:
+                raise InputError(f"limits[{k!r}]: expected shape {want}, got {a.shape}")
+            values[k] = a
+        for k in ("velocity", "acceleration", "jerk"):
+            a = values[k]
+            for j in range(6):
+                if not (np.isfinite(a[j]) and a[j] > 0):
+                    raise InputError(f"limits[{k!r}]: joint {j + 1} must be finite and > 0, got {a[j]}")
+        p = values["position"]
+        for j in range(6):
+            if not (np.all(np.isfinite(p[j])) and p[j, 0] < p[j, 1]):
+                raise InputError(f"limits['position']: joint {j + 1} needs finite min < max, got {p[j].tolist()}")
+        return cls(**values)
+
+    def native(self) -> tuple[list[float], ...]:
+        return (self.velocity.tolist(), self.acceleration.tolist(), self.jerk.tolist(),
+                self.position[:, 0].tolist(), self.position[:, 1].tolist())
+
+
+@dataclass
+class Trajectory:
+    """A planned trajectory: the spline, its settings and how it was found.
+
+    Times in s, positions in rad. ``knot_times``/``knot_positions`` include the two virtual
+    knots (second and second-to-last); ``via_times`` are the times of the real via-points.
+    """
+
+    robot: Robot
+    via_points: Array
+    h: Array
+    limits: Limits
+    current_limit: float | None
+    kT: float
+    kJ: float
+    abs_torque: bool = True
+    objective: float = float("nan")
+    stats: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        self.h = np.asarray(self.h, dtype=np.float64)
+        self._s = _native.Spline(np.ascontiguousarray(self.via_points, dtype=np.float64), self.h.tolist())
+
+    # -- shape of the trajectory ----------------------------------------------------------------
+    @property
+    def knot_times(self) -> Array:
+        """Knot times (virtual knots included), s, (m + 3,)."""
+        return np.asarray(self._s.knot_times)
+
+    @property
+    def knot_positions(self) -> Array:
+        """Knot positions (virtual knots included), rad, (m + 3, 6)."""
+        return np.asarray(self._s.knot_positions)
+
+    @property
+    def via_times(self) -> Array:
+        """Times of the real via-points, s, (m + 1,)."""
+        t = self.knot_times
+        return np.concatenate([[t[0]], t[2:-2], [t[-1]]])
+
+    @property
+    def duration(self) -> float:
+        """Total duration, s."""
+        return float(self._s.duration)
+
+    def integrated_squared_jerk(self) -> Array:
+        """integral(jerk_j^2) dt per joint, rad^2/s^5."""
+        return np.asarray(self._s.squared_jerk())
+
+    def sample(self, t: ArrayLike) -> tuple[Array, Array, Array, Array]:
+        """Position (rad), velocity (rad/s), acceleration (rad/s^2), jerk (rad/s^3) at times
+        ``t`` (s), each (k, 6) (or (6,) for a scalar ``t``); at rest outside [0, duration]."""
+        ta = np.asarray(t, dtype=np.float64)
+        out = self._s.sample(np.atleast_1d(ta).ravel().tolist())
+        if ta.ndim == 0:
+            return tuple(np.asarray(o)[0] for o in out)  # type: ignore[return-value]
+        return tuple(np.asarray(o) for o in out)  # type: ignore[return-value]
+
+    def current(self, t: ArrayLike) -> tuple[Array, Array]:
+        """Predicted total motor current at times ``t`` (s), A: the Igap + velocity part
+        (the paper's dash-dot line) and the total with the torque term (dashed line)."""
+        ta = np.atleast_1d(np.asarray(t, dtype=np.float64)).ravel()
+        v, tot = _native.spline_current(self.robot._r, self._s, ta.tolist(), self.abs_torque)
+        return np.asarray(v), np.asarray(tot)
+
+    @property
+    def t_star(self) -> Array:
+        """The paper's t*_i: per interval, where the weighted velocity sum peaks, s, (m + 2,)."""
+        return np.array([t for t, _, _ in _native.spline_t_star(self.robot._r, self._s)])
+
+    def check(self, rate_hz: float = 1000.0) -> dict[str, Any]:
+        """Dense check at ``rate_hz``: the largest ratio to every limit (<= 1 passes), joint by
+        joint for velocity, acceleration, jerk and position (position: distance from the range's
+        centre over its half-width), and the full current (with |torque|) over its limit."""
+        lim = self.current_limit if self.current_limit is not None else 1e9
+        d = dict(_native.spline_dense_check(self.robot._r, self._s, self.limits.native(), lim, float(rate_hz)))
+        if self.current_limit is None:
+            d["current"] = 0.0
+        return d
+
+    # -- files ----------------------------------------------------------------------------------
+    def to_csv(self, path: str, rate_hz: float = 100.0) -> None:
+        """Writes time, q, qd, qdd, qddd of every joint and the predicted current, sampled at
+        ``rate_hz``, SI units; written whole or not at all."""
+        t = np.arange(0.0, self.duration, 1.0 / rate_hz)
+        t = np.append(t, self.duration)
+        q, qd, qdd, qddd = self.sample(t)
+        iv, it = self.current(t)
+        cols = ["t"] + [f"{n}{j}" for n in ("q", "qd", "qdd", "qddd") for j in range(1, 7)] + ["current_velocity", "current_total"]
+        data = np.column_stack([t, q, qd, qdd, qddd, iv, it])
+        lines = [",".join(cols)] + [",".join(f"{v:.10g}" for v in row) for row in data]
+        write_atomic(path, "\n".join(lines) + "\n")
+
+    def to_json(self) -> str:
+        """Knots, h, via-points, limits and settings as JSON; :meth:`from_json` loads it back."""
+        return json.dumps({
+            "format": "cubearm-trajectory-1",
+            "robot": self.robot.name,
+            "via_points": self.via_points.tolist(),
+            "h": self.h.tolist(),
+            "knot_times": self.knot_times.tolist(),
+            "knot_positions": self.knot_positions.tolist(),
+            "duration": self.duration,
+            "objective": self.objective,
+            "settings": {"kT": self.kT, "kJ": self.kJ, "current_limit": self.current_limit,
+                         "abs_torque": self.abs_torque},
+            "limits": {k: getattr(self.limits, k).tolist() for k in LIMIT_KEYS},
+            "stats": {k: v for k, v in self.stats.items() if isinstance(v, (int, float, str, bool, type(None)))},
+        }, indent=1)
+
+    @classmethod
+    def from_json(cls, text: str, robot: Robot | None = None) -> "Trajectory":
+        """A trajectory from :meth:`to_json` output (the robot by name unless given)."""
+        try:
+            d = json.loads(text)
+            if d.get("format") != "cubearm-trajectory-1":
+                raise InputError("trajectory JSON: format must be 'cubearm-trajectory-1'")
+            r = robot if robot is not None else Robot.load(d["robot"])
+            s = d["settings"]
+            return cls(robot=r, via_points=np.asarray(d["via_points"], dtype=np.float64),
+                       h=np.asarray(d["h"], dtype=np.float64),
+                       limits=Limits.from_robot(r, d["limits"]), current_limit=s["current_limit"],
+                       kT=s["kT"], kJ=s["kJ"], abs_torque=s.get("abs_torque", True),
+                       objective=d.get("objective", float("nan")), stats=d.get("stats", {}))
+        except (KeyError, TypeError, ValueError) as e:
+            if isinstance(e, InputError):
+                raise
+            raise InputError(f"trajectory JSON: malformed ({type(e).__name__}: {e})") from None
+
+
+def _via(robot: Robot, via_points: ArrayLike) -> Array:
+    v = np.asarray(via_points, dtype=np.float64)
+    if v.ndim != 2 or v.shape[1] != 6:
+        raise InputError(f"via_points: expected shape (m + 1, 6), got {v.shape}")
+    if v.shape[0] < 2:
+        raise InputError(f"via_points: a trajectory needs at least 2 via-points, got {v.shape[0]}")
+    bad = np.argwhere(~np.isfinite(v))
+    if len(bad):
+        i, j = bad[0]
+        raise InputError(f"via_points[{i}, {j}] must be finite, got {v[i, j]}")
+    return v
+
+
+def _initial_h(via: Array, lim: Limits) -> Array:
+    """Per segment, the time the slowest joint needs for a rest-to-rest cubic-like move (peak
+    velocity 1.5 d/T, acceleration 6 d/T^2, jerk 32 d/T^3, with 50% margin); the first and last
+    segments are split in two around their virtual knot."""
+    d = np.abs(np.diff(via, axis=0))
+    seg = np.max(np.maximum.reduce([1.5 * d / lim.velocity, np.sqrt(6 * d / lim.acceleration),
+                                    np.cbrt(32 * d / lim.jerk)]), axis=1)
+    seg = np.clip(1.5 * seg, 0.05, 3 * H_MAX / 4)
+    if len(seg) == 1:
+        return np.full(3, seg[0] / 3)
+    return np.concatenate([[seg[0] / 2, seg[0] / 2], seg[1:-1], [seg[-1] / 2, seg[-1] / 2]])
+
+
+def _row_name(layout: Mapping[str, tuple[int, int]], row: int, nh: int) -> str:
+    for fam, (a, b) in layout.items():
+        if a <= row < b:
+            k = row - a
+            if fam == "current":
+                return f"current limit, interval {k + 1}"
+            if fam == "acceleration":
+                return f"acceleration limit, joint {k // (nh - 1) + 1}, knot {k % (nh - 1) + 2}"
+            if fam == "position":
+                j, i = divmod(k // 2, nh)
+                return f"position {'max' if k % 2 == 0 else 'min'} limit, joint {j + 1}, interval {i + 1}"
+            return f"{fam} limit, joint {k // nh + 1}, interval {k % nh + 1}"
+    return f"constraint {row}"
+
+
+class _Cached:
+    """Evaluates the native problem once per h; SciPy asks for f, grad, g, jac separately."""
+
+    def __init__(self, problem: Any, scale: float) -> None:
+        self.p, self.scale, self.key, self.value, self.evals = problem, scale, None, None, 0
+
+    def __call__(self, h: Array) -> tuple[float, Array, Array, Array]:
+        hh = np.clip(np.asarray(h, dtype=np.float64), H_MIN, H_MAX)
+        key = hh.tobytes()
+        if key != self.key:
+            self.key, self.value = key, self.p.evaluate(hh.tolist())
+            self.evals += 1
+        assert self.value is not None
+        return self.value
+
+    def f(self, h: Array) -> float:
+        return self(h)[0] / self.scale
+
+    def grad(self, h: Array) -> Array:
+        return np.asarray(self(h)[1]) / self.scale
+
+    def g(self, h: Array) -> Array:
+        return np.asarray(self(h)[2])
+
+    def jac(self, h: Array) -> Array:
+        return np.asarray(self(h)[3])
+
+
+def _solve(c: _Cached, h0: Array, solver: str, max_iter: int) -> tuple[Array, int, str, bool]:
+    bounds = [(H_MIN, H_MAX)] * len(h0)
+    if solver == "slsqp":
+        r = minimize(c.f, h0, jac=c.grad, method="SLSQP", bounds=bounds,
+                     constraints=[{"type": "ineq", "fun": c.g, "jac": c.jac}],
+                     options={"maxiter": max_iter, "ftol": 1e-12})
+        return np.asarray(r.x), int(r.nit), str(r.message), bool(r.success)
+    if solver == "trust-constr":
+        from scipy.optimize import Bounds
+
+        r = minimize(c.f, h0, jac=c.grad, method="trust-constr", bounds=Bounds(H_MIN, H_MAX),
+                     constraints=[NonlinearConstraint(c.g, 0.0, np.inf, jac=c.jac)],
+                     options={"maxiter": max_iter * 20, "gtol": 1e-10, "xtol": 1e-12})
+        ok = bool(r.success) or (r.constr_violation < 1e-9 and r.status in (1, 2))
+        return np.asarray(r.x), int(r.nit), str(r.message), ok
+    raise InputError(f"solver must be 'slsqp' or 'trust-constr', got {solver!r}")
+
+
+def plan(
+    robot: Robot,
+    via_points: ArrayLike,
+    *,
+    kT: float = 10.0,
+    kJ: float = 1.0,
+    current_limit: float | None = 25.0,
+    limits: Mapping[str, ArrayLike] | None = None,
+    solver: str = "slsqp",
+    current_mode: str = "candidates",
+    dense_samples: int = 32,
+    abs_torque: bool = True,
+    h0: ArrayLike | None = None,
+    max_iter: int = 300,
+) -> Trajectory:
+    """Plans the time-jerk optimal trajectory through joint via-points.
+
+    Args:
+        robot: the arm (limits, motor model and dynamics come from it).
+        via_points: (m + 1, 6) joint positions, rad, m >= 1; the trajectory starts and ends at
+            rest and passes exactly through each.
+        kT, kJ: weights of the total time (s) and of the integrated squared jerk.
+        current_limit: limit of the predicted total current, A (the paper: 25 A = 30 A supply
+            less the 5 A model error it observed); ``None`` turns the current constraint off.
+        limits: overrides of the robot file's limits, SI: ``velocity``, ``acceleration``,
+            ``jerk`` (6,), ``position`` (6, 2).
+        solver: ``"slsqp"`` (default) or ``"trust-constr"``.
+        current_mode: ``"candidates"`` (the paper's t*_i) or ``"dense"`` (the maximum over
+            ``dense_samples`` points per interval, beyond the paper).
+        abs_torque: torque term ``KM |tau|`` (default: the supply cannot take current back) or
+            the paper's literal signed ``KM tau``.
+        h0: initial interval lengths (m + 2,), s; default from the slowest joint per segment.
+        max_iter: iteration limit of the solver.
+
+    Returns:
+        The :class:`Trajectory`, which passes :meth:`Trajectory.check` at 1 kHz.
+
+    Raises:
+        InputError: malformed arguments. PlanningError: a limit that cannot be met (naming the
+            limit, joint and interval), or a solver that did not converge.
+    """
+    t_start = time.perf_counter()
+    via = _via(robot, via_points)
+    lim = Limits.from_robot(robot, limits)
+    for name, v in (("kT", kT), ("kJ", kJ)):
+        if not (np.isfinite(v) and v >= 0):
+            raise InputError(f"{name} must be finite and >= 0, got {v}")
+    if kT == 0 and kJ == 0:
+        raise InputError("kT and kJ cannot both be 0")
+    if current_limit is not None and not (np.isfinite(current_limit) and current_limit > 0):
+        raise InputError(f"current_limit must be finite and > 0 A (or None), got {current_limit}")
+    for k, q in enumerate(via):
+        for j in range(6):
+            lo, hi = lim.position[j]
+            if not lo <= q[j] <= hi:
+                raise PlanningError(
+                    f"via-point {k}: joint {j + 1} at {np.degrees(q[j]):.3f} deg is outside its position "
+                    f"limits [{np.degrees(lo):.1f}, {np.degrees(hi):.1f}] deg")
+    if current_limit is not None:
+        # at rest (any h long enough) the current is Igap + KM |G(q)| / gear: no timing helps
+        g = robot.gravity(via)
+        hold = robot.actuator("igap").sum() + (robot.actuator("km") * np.abs(g) / robot.actuator("gear_ratio")).sum(axis=1)
+        k = int(np.argmax(hold))
+        if hold[k] > current_limit:
+            raise PlanningError(
+                f"current limit: holding via-point {k} at rest already needs {hold[k]:.2f} A "
+                f"> {current_limit:g} A; no timing can meet the limit")
+    problem = _native.PlanProblem(robot._r, np.ascontiguousarray(via), lim.native(), current_limit,
+                                  float(kT), float(kJ), current_mode, int(dense_samples), bool(abs_torque))
+    layout = dict(problem.layout())
+    nh = problem.n_vars
+    if h0 is None:
+        h = _initial_h(via, lim)
+    else:
+        h = np.asarray(h0, dtype=np.float64)
+        if h.shape != (nh,) or not np.all(np.isfinite(h)) or np.any(h <= 0):
+            raise InputError(f"h0: expected {nh} finite positive interval lengths, got {h.tolist()}")
+    h = np.clip(h, H_MIN, H_MAX)
+    f0 = problem.evaluate(h.tolist())[0]
+    cache = _Cached(problem, max(abs(f0), 1e-9))
+    x, nit, message, ok = _solve(cache, h, solver, max_iter)
+    x = np.clip(x, H_MIN, H_MAX)
+    g = cache.g(x)
+    worst = int(np.argmin(g))
+    if not ok or g[worst] < -1e-6:
+        what = _row_name(layout, worst, nh)
+        raise PlanningError(
+            f"no feasible trajectory found ({solver}: {message}); most violated: {what} "
+            f"(by {-g[worst] * 100:.3g}% of the limit)" if g[worst] < -1e-6 else
+            f"the solver did not converge ({solver}: {message}) after {nit} iterations")
+    traj = Trajectory(robot=robot, via_points=via, h=x, limits=lim, current_limit=current_limit,
+                      kT=float(kT), kJ=float(kJ), abs_torque=abs_torque, objective=float(cache(x)[0]))
+    scale = _repair(traj)
+    if scale != 1.0:
+        traj = Trajectory(robot=robot, via_points=via, h=x * scale, limits=lim, current_limit=current_limit,
+                          kT=float(kT), kJ=float(kJ), abs_torque=abs_torque,
+                          objective=float(problem.evaluate((x * scale).tolist())[0]))
+    traj.stats = {
+        "solver": solver, "iterations": nit, "evaluations": cache.evals, "message": message,
+        "wall_time_s": time.perf_counter() - t_start, "repair_scale": scale,
+        "current_mode": current_mode, "t_star": [t for t, _, _ in problem.t_star()] if current_limit else [],
+    }
+    return traj
+
+
+def _ratios(traj: Trajectory) -> tuple[float, float, float, float, float]:
+    c = traj.check(1000.0)
+    return (max(c["velocity"]), max(c["acceleration"]), max(c["jerk"]), max(c["position"]), float(c["current"]))
+
+
+def _repair(traj: Trajectory) -> float:
+    """Uniform slow-down factor (>= 1) after which the dense check passes; raises when the
+    position limits are broken (a uniform slow-down does not change the path)."""
+    scale = 1.0
+    t = traj
+    prev: tuple[float, float] | None = None  # (scale, current ratio) of the last step
+    for _ in range(40):
+        v, a, j, p, i = _ratios(t)
+        if p > 1 + CHECK_TOL:
+            raise PlanningError(f"the trajectory leaves a position limit between via-points (ratio {p:.6f})")
+        if max(v, a, j, i) <= 1 + CHECK_TOL:
+            return scale if prev is None else _bisect(traj, prev[0], scale)
+        # velocity scales as 1/c, acceleration 1/c^2, jerk 1/c^3: exact steps; the current
+        # falls with speed at a rate measured from the previous step (secant), at least 2x
+        need = max(v, np.sqrt(a), np.cbrt(j))
+        if i > 1 + CHECK_TOL:
+            slope = 0.5
+            if prev is not None and scale != prev[0] and prev[1] > i:
+                slope = max((prev[1] - i) / (scale / prev[0] - 1.0), 0.05)
+            need = max(need, 1.0 + (i - 1.0) / slope * 1.2)
+        prev = (scale, i)
+        scale *= max(need * (1 + 1e-9), 1.0 + 1e-7)
+        if np.any(traj.h * scale > H_MAX):
+            break
+        t = Trajectory(robot=t.robot, via_points=t.via_points, h=traj.h * scale, limits=t.limits,
+                       current_limit=t.current_limit, kT=t.kT, kJ=t.kJ, abs_torque=t.abs_torque)
+    raise PlanningError("the trajectory cannot be slowed down enough to meet the current limit")
+
+
+def _passes(traj: Trajectory, scale: float) -> bool:
+    t = Trajectory(robot=traj.robot, via_points=traj.via_points, h=traj.h * scale, limits=traj.limits,
+                   current_limit=traj.current_limit, kT=traj.kT, kJ=traj.kJ, abs_torque=traj.abs_torque)
+    return max(_ratios(t)) <= 1 + CHECK_TOL
+
+
+def _bisect(traj: Trajectory, lo: float, hi: float) -> float:
+    """The smallest passing scale in (lo, hi] to 1e-5 relative (lo fails, hi passes)."""
+    while hi / lo - 1.0 > 1e-5:
+        mid = np.sqrt(lo * hi)
+        lo, hi = (lo, mid) if _passes(traj, mid) else (mid, hi)
+    return hi
