@@ -106,15 +106,15 @@ def main() -> int:
             puma.ik(T[k])
 
     t_ik_single = per_item(ca_single, N_PEER * 10)
-    t_ik_batch = per_item(lambda: puma.ik(T), N_BATCH)
-    n_sols = sum(len(s) for s in puma.ik(T))
+    t_ik_batch = per_item(lambda: puma.ik_batch(T), N_BATCH)  # the flat batch form
+    n_sols = len(puma.ik_batch(T)[0])
     row("IK all solutions, PUMA (rtb: 8 configs)", "rtb ikine_a x8", t_rtb_all, t_ik_single, t_ik_batch)
     row("IK, PUMA (rtb: one config)", "rtb ikine_a x1", t_rtb_one, t_ik_single, t_ik_batch)
 
     pc6 = cubearm.Robot.powercube6()
     qpc = rng.uniform(pc6.q_min, pc6.q_max, (N_BATCH, 6))
     Tpc = pc6.fk(qpc)
-    t_pc6_batch = per_item(lambda: pc6.ik(Tpc), N_BATCH)
+    t_pc6_batch = per_item(lambda: pc6.ik_batch(Tpc), N_BATCH)
 
     def pc6_single():
         for k in range(N_PEER * 10):

@@ -52,11 +52,6 @@ def test_wrong_shape(method, shape, shown):
     assert isinstance(e.value, ValueError)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="bug reported: robot._f64 uses np.ascontiguousarray, which turns a 0-d input into shape "
-    "(1,), so a scalar q is reported as 'got (1,)' instead of 'got ()'",
-)
 @pytest.mark.parametrize("q", [np.float64(0.5), 0.5])
 def test_scalar_q_reports_its_shape(q):
     with pytest.raises(InputError) as e:
@@ -94,10 +89,10 @@ def test_other_arguments_are_named():
 def test_mismatched_batch_sizes():
     with pytest.raises(InputError) as e:
         R.rnea(np.zeros((3, 6)), np.zeros((2, 6)), np.zeros((3, 6)))
-    assert str(e.value) == "q and qd must have the same shape: 3 row(s) vs 2 row(s)"
-    with pytest.raises(InputError, match=r"^q and qdd must have the same shape: 4 row\(s\) vs 1 row\(s\)$"):
+    assert str(e.value) == "q and qd must have the same shape, got (3, 6) and (2, 6)"
+    with pytest.raises(InputError, match=r"^q and qdd must have the same shape, got \(4, 6\) and \(6,\)$"):
         R.rnea(np.zeros((4, 6)), np.zeros((4, 6)), Z)
-    with pytest.raises(InputError, match=r"^q and tau must have the same shape: 2 row\(s\) vs 5 row\(s\)$"):
+    with pytest.raises(InputError, match=r"^q and tau must have the same shape, got \(2, 6\) and \(5, 6\)$"):
         R.forward_dynamics(np.zeros((2, 6)), np.zeros((2, 6)), np.zeros((5, 6)))
     with pytest.raises(InputError, match=r"^q and qd must have the same shape"):
         R.coriolis(np.zeros((2, 6)), np.zeros((3, 6)))
@@ -106,15 +101,10 @@ def test_mismatched_batch_sizes():
         R.rnea(Z, np.zeros((1, 6)), Z)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="bug reported: mixing a (6,) and a (1, 6) argument reads "
-    "'q and qd must have the same shape: 1 row(s) vs 1 row(s)', which contradicts itself",
-)
 def test_mixed_single_and_batch_message_shows_the_difference():
     with pytest.raises(InputError) as e:
         R.rnea(Z, np.zeros((1, 6)), Z)
-    assert "1 row(s) vs 1 row(s)" not in str(e.value)
+    assert str(e.value) == "q and qd must have the same shape, got (6,) and (1, 6)"
 
 
 def _rigid(p=(0.3, 0.0, 0.5)):

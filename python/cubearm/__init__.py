@@ -20,12 +20,16 @@ from .errors import (
     ModelError,
     PlanningError,
 )
+from .plan import Limits, Trajectory, plan
 from .robot import IkStatus, Robot, builtin_names, builtin_toml
 
 __all__ = [
     "__version__",
     "Robot",
     "IkStatus",
+    "plan",
+    "Trajectory",
+    "Limits",
     "builtin_names",
     "builtin_toml",
     "CubearmError",

@@ -126,6 +126,38 @@ def cmd_export_urdf(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_plan(args: argparse.Namespace) -> int:
+    from .plan import plan
+    from .report.fig2 import fig2
+    from .task import load_task
+
+    task = load_task(args.task)
+    t0 = time.perf_counter()
+    traj = plan(task.robot, task.via_points, **task.planner)
+    out = Path(args.out)
+    traj.to_csv(str(out / "trajectory.csv"), rate_hz=args.rate)
+    write_atomic(out / "trajectory.json", traj.to_json())
+    fig2(traj, out / "fig2.png", title=f"{task.name}: {traj.duration:.2f} s")
+    check = traj.check(1000.0)
+    summary = {
+        "task": task.name, "robot": task.robot.name, "duration_s": traj.duration, "objective": traj.objective,
+        "h_s": traj.h.tolist(), "iterations": traj.stats["iterations"], "solve_time_s": traj.stats["solve_time_s"],
+        "repair_scale": traj.stats["repair_scale"], "max_current_A": check["max_current"],
+        "max_ratio": {k: float(np.max(check[k])) for k in ("velocity", "acceleration", "jerk", "position", "current")},
+        "files": [str(out / n) for n in ("trajectory.csv", "trajectory.json", "fig2.png")],
+    }
+    if args.json:
+        print(json.dumps(summary))
+    else:
+        print(f"{task.name}: {len(task.via_points)} via-points, duration {traj.duration:.3f} s, "
+              f"objective {traj.objective:.3f} ({traj.stats['iterations']} iterations, "
+              f"{1e3 * (time.perf_counter() - t0):.0f} ms)")
+        print("largest ratio to each limit (1 kHz check): " + ", ".join(
+            f"{k} {v:.3f}" for k, v in summary["max_ratio"].items()))
+        print(f"wrote {', '.join(summary['files'])}")
+    return 0
+
+
 def cmd_demo(args: argparse.Namespace) -> int:
     from .demo import run_demo
 
@@ -166,6 +198,13 @@ def build_parser() -> argparse.ArgumentParser:
     u = sub.add_parser("export-urdf", parents=[common], help="write the robot as URDF")
     u.add_argument("-o", "--output", help="output file (default: stdout)")
     u.set_defaults(func=cmd_export_urdf)
+
+    pl = sub.add_parser("plan", help="plan the time-jerk optimal trajectory of a task file")
+    pl.add_argument("task", help="task file (TOML)")
+    pl.add_argument("--out", default="out", help="output folder (default out/)")
+    pl.add_argument("--rate", type=float, default=100.0, help="CSV sample rate, Hz (default 100)")
+    pl.add_argument("--json", action="store_true", help="JSON summary")
+    pl.set_defaults(func=cmd_plan)
 
     d = sub.add_parser("demo", parents=[common], help="the paper's arm and task end to end; report in --out")
     d.add_argument("--out", default="out", help="output folder (default out/)")

@@ -17,7 +17,7 @@ from __future__ import annotations
 import json
 import time
 from dataclasses import dataclass, field
-from typing import Any, Mapping
+from typing import Any, Callable, Mapping
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -381,7 +381,9 @@ def plan(
     h = np.clip(h, H_MIN, H_MAX)
     f0 = problem.evaluate(h.tolist())[0]
     cache = _Cached(problem, max(abs(f0), 1e-9))
+    t_solve = time.perf_counter()
     x, nit, message, ok = _solve(cache, h, solver, max_iter)
+    t_solve = time.perf_counter() - t_solve
     x = np.clip(x, H_MIN, H_MAX)
     g = cache.g(x)
     worst = int(np.argmin(g))
@@ -393,14 +395,17 @@ def plan(
             f"the solver did not converge ({solver}: {message}) after {nit} iterations")
     traj = Trajectory(robot=robot, via_points=via, h=x, limits=lim, current_limit=current_limit,
                       kT=float(kT), kJ=float(kJ), abs_torque=abs_torque, objective=float(cache(x)[0]))
+    t_check = time.perf_counter()
     scale = _repair(traj)
+    t_check = time.perf_counter() - t_check
     if scale != 1.0:
         traj = Trajectory(robot=robot, via_points=via, h=x * scale, limits=lim, current_limit=current_limit,
                           kT=float(kT), kJ=float(kJ), abs_torque=abs_torque,
                           objective=float(problem.evaluate((x * scale).tolist())[0]))
     traj.stats = {
         "solver": solver, "iterations": nit, "evaluations": cache.evals, "message": message,
-        "wall_time_s": time.perf_counter() - t_start, "repair_scale": scale,
+        "wall_time_s": time.perf_counter() - t_start, "solve_time_s": t_solve, "check_time_s": t_check,
+        "repair_scale": scale, "objective_before_repair": float(cache(x)[0]),
         "current_mode": current_mode, "t_star": [t for t, _, _ in problem.t_star()] if current_limit else [],
     }
     return traj
@@ -411,44 +416,58 @@ def _ratios(traj: Trajectory) -> tuple[float, float, float, float, float]:
     return (max(c["velocity"]), max(c["acceleration"]), max(c["jerk"]), max(c["position"]), float(c["current"]))
 
 
+def _current_after_slowdown(traj: Trajectory) -> "Callable[[float], float]":
+    """The largest current (A) of ``traj`` slowed down by any factor c >= 1, from one sampling
+    at 1 kHz: with qd -> v/c and qdd -> a/c^2, tau(c) = D/c^2 + Fv v/c + Fc sign(v) + G, where
+    D = M(q) a + C(q, v) v (no gravity, no friction) and G the gravity torques."""
+    r = traj.robot
+    u = np.linspace(0.0, traj.duration, max(int(traj.duration * 1000.0) + 1, 2))
+    q, v, a, _ = traj.sample(u)
+    d = np.einsum("nij,nj->ni", r.mass_matrix(q), a) + r.coriolis(q, v)
+    g = r.gravity(q)
+    fr = [j["friction"] for j in r.to_dict()["joints"]]
+    fv = np.array([f["viscous"] for f in fr]) * v
+    fc = np.array([f["coulomb"] for f in fr]) * np.sign(v)
+    gear = r.actuator("gear_ratio")
+    kb, km, igap = r.actuator("kb") * gear, r.actuator("km") / gear, r.actuator("igap").sum()
+
+    def worst(c: float) -> float:
+        tau = d / c**2 + fv / c + fc + g
+        torque = np.abs(tau) if traj.abs_torque else tau
+        return float(np.max(igap + (kb * np.abs(v)).sum(axis=1) / c + (km * torque).sum(axis=1)))
+
+    return worst
+
+
 def _repair(traj: Trajectory) -> float:
     """Uniform slow-down factor (>= 1) after which the dense check passes; raises when the
     position limits are broken (a uniform slow-down does not change the path)."""
-    scale = 1.0
-    t = traj
-    prev: tuple[float, float] | None = None  # (scale, current ratio) of the last step
-    for _ in range(40):
-        v, a, j, p, i = _ratios(t)
-        if p > 1 + CHECK_TOL:
-            raise PlanningError(f"the trajectory leaves a position limit between via-points (ratio {p:.6f})")
-        if max(v, a, j, i) <= 1 + CHECK_TOL:
-            return scale if prev is None else _bisect(traj, prev[0], scale)
-        # velocity scales as 1/c, acceleration 1/c^2, jerk 1/c^3: exact steps; the current
-        # falls with speed at a rate measured from the previous step (secant), at least 2x
-        need = max(v, np.sqrt(a), np.cbrt(j))
-        if i > 1 + CHECK_TOL:
-            slope = 0.5
-            if prev is not None and scale != prev[0] and prev[1] > i:
-                slope = max((prev[1] - i) / (scale / prev[0] - 1.0), 0.05)
-            need = max(need, 1.0 + (i - 1.0) / slope * 1.2)
-        prev = (scale, i)
-        scale *= max(need * (1 + 1e-9), 1.0 + 1e-7)
-        if np.any(traj.h * scale > H_MAX):
-            break
-        t = Trajectory(robot=t.robot, via_points=t.via_points, h=traj.h * scale, limits=t.limits,
-                       current_limit=t.current_limit, kT=t.kT, kJ=t.kJ, abs_torque=t.abs_torque)
-    raise PlanningError("the trajectory cannot be slowed down enough to meet the current limit")
-
-
-def _passes(traj: Trajectory, scale: float) -> bool:
-    t = Trajectory(robot=traj.robot, via_points=traj.via_points, h=traj.h * scale, limits=traj.limits,
-                   current_limit=traj.current_limit, kT=traj.kT, kJ=traj.kJ, abs_torque=traj.abs_torque)
-    return max(_ratios(t)) <= 1 + CHECK_TOL
-
-
-def _bisect(traj: Trajectory, lo: float, hi: float) -> float:
-    """The smallest passing scale in (lo, hi] to 1e-5 relative (lo fails, hi passes)."""
-    while hi / lo - 1.0 > 1e-5:
-        mid = np.sqrt(lo * hi)
-        lo, hi = (lo, mid) if _passes(traj, mid) else (mid, hi)
-    return hi
+    v, a, j, p, i = _ratios(traj)
+    if p > 1 + CHECK_TOL:
+        raise PlanningError(f"the trajectory leaves a position limit between via-points (ratio {p:.6f})")
+    if max(v, a, j, i) <= 1 + CHECK_TOL:
+        return 1.0
+    # velocity scales as 1/c, acceleration as 1/c^2, jerk as 1/c^3
+    scale = max(1.0, v, np.sqrt(a), np.cbrt(j))
+    if traj.current_limit is not None and i > 1 + CHECK_TOL:
+        worst, limit = _current_after_slowdown(traj), traj.current_limit
+        hi = scale
+        while worst(hi) > limit:
+            hi *= 1.25
+            if hi > H_MAX / max(float(np.min(traj.h)), 1e-9) and hi > 64:
+                raise PlanningError("the trajectory cannot be slowed down enough to meet the current limit")
+        lo = scale
+        if worst(lo) <= limit:
+            hi = lo
+        while hi / lo - 1.0 > 1e-7:
+            mid = np.sqrt(lo * hi)
+            lo, hi = (lo, mid) if worst(mid) <= limit else (mid, hi)
+        scale = hi
+    # confirm on the slowed trajectory's own 1 kHz samples; nudge for sampling differences
+    for _ in range(20):
+        t = Trajectory(robot=traj.robot, via_points=traj.via_points, h=traj.h * scale, limits=traj.limits,
+                       current_limit=traj.current_limit, kT=traj.kT, kJ=traj.kJ, abs_torque=traj.abs_torque)
+        if max(_ratios(t)) <= 1 + CHECK_TOL:
+            return float(scale)
+        scale *= 1.0 + 1e-5
+    raise PlanningError("the trajectory cannot be slowed down enough to meet the limits")

@@ -22,7 +22,9 @@ Array = NDArray[np.float64]
 
 def _f64(name: str, x: ArrayLike) -> Array:
     try:
-        a = np.ascontiguousarray(x, dtype=np.float64)
+        # np.require keeps a 0-d input 0-d (ascontiguousarray would make it (1,)), so shape
+        # errors report what the caller passed
+        a = np.require(np.asarray(x, dtype=np.float64), requirements="C")
     except (TypeError, ValueError) as e:
         raise InputError(f"{name}: expected numbers, got {type(x).__name__} ({e})") from None
     return a
@@ -218,6 +220,21 @@ class Robot:
         """
         ref = None if q_ref is None else _f64("q_ref", q_ref)
         return _native.ik(self._r, _f64("T", T), ref)
+
+    def ik_batch(self, T: ArrayLike, q_ref: ArrayLike | None = None) -> tuple[Array, NDArray[np.int64]]:
+        """Every solution of a batch of poses as one array, the fast form for many poses.
+
+        Args:
+            T: (n, 4, 4) flange poses. q_ref: (6,) or (n, 6) references for singular poses.
+
+        Returns:
+            ``(q, index)``: q (total, 6) rad, and index (total,) the pose each solution solves.
+        """
+        ta = _f64("T", T)
+        if ta.ndim != 3:
+            raise InputError(f"T: expected shape (n, 4, 4), got {ta.shape}")
+        ref = None if q_ref is None else _f64("q_ref", q_ref)
+        return _native.ik_batch(self._r, ta, ref)
 
     def ik_status(self, T: ArrayLike) -> IkStatus | list[IkStatus]:
         """Why a pose has (no) solutions: an :class:`IkStatus`, or a list for a batch."""

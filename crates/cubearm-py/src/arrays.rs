@@ -63,14 +63,24 @@ pub fn joint_rows(
 
 /// Checks that several joint arrays have the same batch shape.
 pub fn same_rows(py: Python<'_>, names: &[&str], lens: &[(usize, bool)]) -> PyResult<()> {
-    let (n0, b0) = lens[0];
-    for (k, &(n, b)) in lens.iter().enumerate().skip(1) {
-        if n != n0 || b != b0 {
+    let shape = |(n, b): (usize, bool)| {
+        if b {
+            format!("({n}, 6)")
+        } else {
+            "(6,)".to_string()
+        }
+    };
+    let first = lens[0];
+    for (k, &l) in lens.iter().enumerate().skip(1) {
+        if l != first {
             return Err(input(
                 py,
                 format!(
-                    "{} and {} must have the same shape: {} row(s) vs {} row(s)",
-                    names[0], names[k], n0, n
+                    "{} and {} must have the same shape, got {} and {}",
+                    names[0],
+                    names[k],
+                    shape(first),
+                    shape(l)
                 ),
             ));
         }
@@ -125,14 +135,28 @@ pub fn output<'py>(
     arr.into_pyarray(py)
 }
 
-/// Appends a nalgebra matrix row-major.
-pub fn push_row_major<const R: usize, const C: usize>(
-    out: &mut Vec<f64>,
-    m: &nalgebra::SMatrix<f64, R, C>,
-) {
-    for i in 0..R {
-        for j in 0..C {
-            out.push(m[(i, j)]);
-        }
+/// Batches at least this long are split over threads (rayon); shorter ones stay on one
+/// thread, where the split would cost more than it saves.
+const PARALLEL_MIN: usize = 256;
+
+/// `f(i)` for `i in 0..n`, in order, on all cores for long batches.
+pub fn map_rows<T: Send, F: Fn(usize) -> T + Sync + Send>(n: usize, f: F) -> Vec<T> {
+    use rayon::prelude::*;
+    if n >= PARALLEL_MIN {
+        (0..n).into_par_iter().with_min_len(64).map(f).collect()
+    } else {
+        (0..n).map(f).collect()
     }
+}
+
+/// Flattens fixed-size rows.
+pub fn flat<const K: usize>(rows: Vec<[f64; K]>) -> Vec<f64> {
+    rows.into_iter().flatten().collect()
+}
+
+/// A nalgebra matrix as a row-major array.
+pub fn row_major<const R: usize, const C: usize, const K: usize>(
+    m: &nalgebra::SMatrix<f64, R, C>,
+) -> [f64; K] {
+    std::array::from_fn(|k| m[(k / C, k % C)])
 }

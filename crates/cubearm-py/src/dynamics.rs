@@ -1,6 +1,6 @@
 //! Inverse dynamics, mass matrix and forward dynamics, single or batch.
 
-use crate::arrays::{joint_rows, output, push_row_major, same_rows};
+use crate::arrays::{flat, joint_rows, map_rows, output, row_major, same_rows};
 use crate::errors::{guard, to_py};
 use crate::model::PyRobot;
 use cubearm::{dynamics as dy, DOF};
@@ -43,11 +43,7 @@ fn rnea<'py>(
     guard(py, || {
         let (a, b) = read(py, &[("q", &q), ("qd", &qd), ("qdd", &qdd)])?;
         let r = &robot.inner;
-        let out = py.detach(|| {
-            (0..a[0].len())
-                .map(|i| dy::rnea(r, &a[0][i], &a[1][i], &a[2][i]))
-                .collect()
-        });
+        let out = py.detach(|| map_rows(a[0].len(), |i| dy::rnea(r, &a[0][i], &a[1][i], &a[2][i])));
         Ok(vectors(py, out, b))
     })
 }
@@ -62,7 +58,7 @@ fn gravity<'py>(
     guard(py, || {
         let (a, b) = read(py, &[("q", &q)])?;
         let r = &robot.inner;
-        let out = py.detach(|| a[0].iter().map(|q| dy::gravity(r, q)).collect());
+        let out = py.detach(|| map_rows(a[0].len(), |i| dy::gravity(r, &a[0][i])));
         Ok(vectors(py, out, b))
     })
 }
@@ -78,11 +74,7 @@ fn coriolis<'py>(
     guard(py, || {
         let (a, b) = read(py, &[("q", &q), ("qd", &qd)])?;
         let r = &robot.inner;
-        let out = py.detach(|| {
-            (0..a[0].len())
-                .map(|i| dy::coriolis(r, &a[0][i], &a[1][i]))
-                .collect()
-        });
+        let out = py.detach(|| map_rows(a[0].len(), |i| dy::coriolis(r, &a[0][i], &a[1][i])));
         Ok(vectors(py, out, b))
     })
 }
@@ -98,11 +90,8 @@ fn nonlinear_effects<'py>(
     guard(py, || {
         let (a, b) = read(py, &[("q", &q), ("qd", &qd)])?;
         let r = &robot.inner;
-        let out = py.detach(|| {
-            (0..a[0].len())
-                .map(|i| dy::nonlinear_effects(r, &a[0][i], &a[1][i]))
-                .collect()
-        });
+        let out =
+            py.detach(|| map_rows(a[0].len(), |i| dy::nonlinear_effects(r, &a[0][i], &a[1][i])));
         Ok(vectors(py, out, b))
     })
 }
@@ -118,11 +107,9 @@ fn mass_matrix<'py>(
         let (a, b) = read(py, &[("q", &q)])?;
         let r = &robot.inner;
         let data = py.detach(|| {
-            let mut out = Vec::with_capacity(a[0].len() * 36);
-            for q in &a[0] {
-                push_row_major(&mut out, &dy::mass_matrix(r, q));
-            }
-            out
+            flat(map_rows(a[0].len(), |i| {
+                row_major::<6, 6, 36>(&dy::mass_matrix(r, &a[0][i]))
+            }))
         });
         Ok(output(py, data, a[0].len(), &[DOF, DOF], b))
     })
@@ -141,9 +128,11 @@ fn forward_dynamics<'py>(
         let (a, b) = read(py, &[("q", &q), ("qd", &qd), ("tau", &tau)])?;
         let r = &robot.inner;
         let out: cubearm::Result<Rows> = py.detach(|| {
-            (0..a[0].len())
-                .map(|i| dy::forward_dynamics(r, &a[0][i], &a[1][i], &a[2][i]))
-                .collect()
+            map_rows(a[0].len(), |i| {
+                dy::forward_dynamics(r, &a[0][i], &a[1][i], &a[2][i])
+            })
+            .into_iter()
+            .collect()
         });
         Ok(vectors(py, out.map_err(|e| to_py(py, e))?, b))
     })

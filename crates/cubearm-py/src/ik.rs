@@ -1,6 +1,6 @@
 //! Closed-form inverse kinematics, single or batch.
 
-use crate::arrays::{joint_rows, output, poses};
+use crate::arrays::{joint_rows, map_rows, output, poses};
 use crate::errors::{guard, input, to_py};
 use crate::model::PyRobot;
 use cubearm::ik::{ik_into, ik_nearest as core_nearest, IkStatus};
@@ -73,16 +73,7 @@ fn ik<'py>(
         let (fs, batched) = frames(py, &t)?;
         let refs = reference(py, q_ref, fs.len())?;
         let r = &robot.inner;
-        let sols: Vec<Vec<[f64; DOF]>> = py.detach(|| {
-            let mut buf = Vec::with_capacity(8);
-            fs.iter()
-                .zip(&refs)
-                .map(|(f, q0)| {
-                    ik_into(r, f, q0, &mut buf);
-                    buf.clone()
-                })
-                .collect()
-        });
+        let sols = solve_all(py, r, &fs, &refs);
         let arr = |s: &Vec<[f64; DOF]>| {
             output(
                 py,
@@ -101,6 +92,53 @@ fn ik<'py>(
         } else {
             Ok(arr(&sols[0]).into_any())
         }
+    })
+}
+
+fn solve_all(
+    py: Python<'_>,
+    r: &cubearm::Robot,
+    fs: &[Frame],
+    refs: &[[f64; DOF]],
+) -> Vec<Vec<[f64; DOF]>> {
+    py.detach(|| {
+        map_rows(fs.len(), |i| {
+            let mut buf = Vec::with_capacity(8);
+            ik_into(r, &fs[i], &refs[i], &mut buf);
+            buf
+        })
+    })
+}
+
+/// Every solution of a batch of poses as one array: T (n, 4, 4) -> (q (total, 6), index
+/// (total,)), `index[k]` the pose of solution k. No per-pose Python objects.
+#[pyfunction]
+#[pyo3(signature = (robot, t, q_ref = None))]
+#[allow(clippy::type_complexity)]
+fn ik_batch<'py>(
+    py: Python<'py>,
+    robot: &PyRobot,
+    t: PyReadonlyArrayDyn<'py, f64>,
+    q_ref: Option<PyReadonlyArrayDyn<'py, f64>>,
+) -> PyResult<(
+    Bound<'py, PyArrayDyn<f64>>,
+    Bound<'py, numpy::PyArray1<i64>>,
+)> {
+    guard(py, || {
+        let (fs, _) = frames(py, &t)?;
+        let refs = reference(py, q_ref, fs.len())?;
+        let sols = solve_all(py, &robot.inner, &fs, &refs);
+        let total: usize = sols.iter().map(Vec::len).sum();
+        let mut q = Vec::with_capacity(total * DOF);
+        let mut index = Vec::with_capacity(total);
+        for (i, s) in sols.iter().enumerate() {
+            q.extend(s.iter().flatten());
+            index.extend(std::iter::repeat_n(i as i64, s.len()));
+        }
+        Ok((
+            output(py, q, total, &[total, DOF], false),
+            numpy::PyArray1::from_vec(py, index),
+        ))
     })
 }
 
@@ -192,6 +230,7 @@ fn ik_nearest<'py>(
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(ik, m)?)?;
+    m.add_function(wrap_pyfunction!(ik_batch, m)?)?;
     m.add_function(wrap_pyfunction!(ik_status, m)?)?;
     m.add_function(wrap_pyfunction!(ik_nearest, m)?)?;
     Ok(())

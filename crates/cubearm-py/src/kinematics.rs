@@ -1,6 +1,6 @@
 //! Forward kinematics and the Jacobian, single or batch.
 
-use crate::arrays::{joint_rows, output, push_row_major};
+use crate::arrays::{flat, joint_rows, map_rows, output, row_major};
 use crate::errors::guard;
 use crate::model::PyRobot;
 use cubearm::kinematics;
@@ -18,11 +18,9 @@ fn fk<'py>(
         let (rows, batched) = joint_rows(py, "q", &q)?;
         let r = &robot.inner;
         let data = py.detach(|| {
-            let mut out = Vec::with_capacity(rows.len() * 16);
-            for q in &rows {
-                push_row_major(&mut out, &kinematics::fk(r, q).to_matrix());
-            }
-            out
+            flat(map_rows(rows.len(), |i| {
+                row_major::<4, 4, 16>(&kinematics::fk(r, &rows[i]).to_matrix())
+            }))
         });
         Ok(output(py, data, rows.len(), &[4, 4], batched))
     })
@@ -39,13 +37,13 @@ fn link_poses<'py>(
         let (rows, batched) = joint_rows(py, "q", &q)?;
         let r = &robot.inner;
         let data = py.detach(|| {
-            let mut out = Vec::with_capacity(rows.len() * 96);
-            for q in &rows {
-                for f in kinematics::link_poses(r, q) {
-                    push_row_major(&mut out, &f.to_matrix());
-                }
-            }
-            out
+            map_rows(rows.len(), |i| {
+                kinematics::link_poses(r, &rows[i])
+                    .iter()
+                    .flat_map(|f| row_major::<4, 4, 16>(&f.to_matrix()))
+                    .collect::<Vec<f64>>()
+            })
+            .concat()
         });
         Ok(output(py, data, rows.len(), &[6, 4, 4], batched))
     })
@@ -62,11 +60,9 @@ fn jacobian<'py>(
         let (rows, batched) = joint_rows(py, "q", &q)?;
         let r = &robot.inner;
         let data = py.detach(|| {
-            let mut out = Vec::with_capacity(rows.len() * 36);
-            for q in &rows {
-                push_row_major(&mut out, &kinematics::jacobian(r, q));
-            }
-            out
+            flat(map_rows(rows.len(), |i| {
+                row_major::<6, 6, 36>(&kinematics::jacobian(r, &rows[i]))
+            }))
         });
         Ok(output(py, data, rows.len(), &[6, 6], batched))
     })

@@ -77,7 +77,9 @@ impl PyPlanProblem {
             let mode = match (current_limit, current_mode) {
                 (None, _) => CurrentMode::Off,
                 (Some(_), "candidates") => CurrentMode::Candidates,
-                (Some(_), "dense") => CurrentMode::Dense { samples: dense_samples },
+                (Some(_), "dense") => CurrentMode::Dense {
+                    samples: dense_samples,
+                },
                 (Some(_), other) => {
                     return Err(input(
                         py,
@@ -88,7 +90,10 @@ impl PyPlanProblem {
             // with no current rows the limit is never read; any valid value will do
             let lim = limits(&robot.inner, &limits_si, current_limit.unwrap_or(1.0))
                 .map_err(|e| to_py(py, e))?;
-            let options = Options { abs_torque, current: mode };
+            let options = Options {
+                abs_torque,
+                current: mode,
+            };
             let weights = Weights { k_t: kt, k_j: kj };
             Problem::new(&via, lim, weights, options, robot.inner.clone())
                 .map(|inner| PyPlanProblem { inner })
@@ -165,7 +170,11 @@ impl PyPlanProblem {
 
 /// The paper's t*_i of every interval: (t* s, kind, velocity sum A) (no torque needed).
 #[pyfunction]
-fn spline_t_star(py: Python<'_>, robot: &PyRobot, spline: &PySpline) -> PyResult<Vec<(f64, String, f64)>> {
+fn spline_t_star(
+    py: Python<'_>,
+    robot: &PyRobot,
+    spline: &PySpline,
+) -> PyResult<Vec<(f64, String, f64)>> {
     guard(py, || {
         let l = limits(&robot.inner, &robot_limits(&robot.inner), 1.0).map_err(|e| to_py(py, e))?;
         Ok((0..spline.inner.interval_count())
@@ -218,7 +227,10 @@ fn spline_current<'py>(
                 .unzip()
         });
         let n = t.len();
-        Ok((output(py, vel, n, &[n], false), output(py, total, n, &[n], false)))
+        Ok((
+            output(py, vel, n, &[n], false),
+            output(py, total, n, &[n], false),
+        ))
     })
 }
 

@@ -19,23 +19,34 @@ pub fn via_matrix(py: Python<'_>, via: &PyReadonlyArrayDyn<'_, f64>) -> PyResult
     let v = via.as_array();
     let s = v.shape();
     if s.len() != 2 || s[1] != DOF {
-        return Err(input(py, format!("via_points: expected shape (m + 1, 6), got {s:?}")));
+        return Err(input(
+            py,
+            format!("via_points: expected shape (m + 1, 6), got {s:?}"),
+        ));
     }
     if s[0] < 2 {
         return Err(input(
             py,
-            format!("via_points: a trajectory needs at least 2 via-points, got {}", s[0]),
+            format!(
+                "via_points: a trajectory needs at least 2 via-points, got {}",
+                s[0]
+            ),
         ));
     }
     if let Some((idx, x)) = v.indexed_iter().find(|(_, x)| !x.is_finite()) {
-        return Err(input(py, format!("via_points[{}, {}] must be finite, got {x}", idx[0], idx[1])));
+        return Err(input(
+            py,
+            format!("via_points[{}, {}] must be finite, got {x}", idx[0], idx[1]),
+        ));
     }
     Ok(DMatrix::from_fn(s[0], s[1], |i, j| v[[i, j]]))
 }
 
 fn matrix_out<'py>(py: Python<'py>, m: &DMatrix<f64>) -> Bound<'py, PyArrayDyn<f64>> {
     let (r, c) = m.shape();
-    let data: Vec<f64> = (0..r).flat_map(|i| (0..c).map(move |j| m[(i, j)])).collect();
+    let data: Vec<f64> = (0..r)
+        .flat_map(|i| (0..c).map(move |j| m[(i, j)]))
+        .collect();
     output(py, data, r, &[r, c], false)
 }
 

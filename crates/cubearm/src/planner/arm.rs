@@ -48,7 +48,11 @@ impl InverseDynamics for Robot {
                 }
                 let tp = rnea(self, &qp, &qdp, &qdd0);
                 let tm = rnea(self, &qm, &qdm, &qdd0);
-                let d = if which == 0 { &mut out.d_q } else { &mut out.d_qd };
+                let d = if which == 0 {
+                    &mut out.d_q
+                } else {
+                    &mut out.d_qd
+                };
                 for r in 0..DOF {
                     d[r * DOF + c] = (tp[r] - tm[r]) / (2.0 * e);
                 }

@@ -1,0 +1,53 @@
+"""Figure 2: the optimized joint trajectories and the predicted current with t*_i marked."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .._io import write_atomic  # noqa: E402
+from ..plan import Trajectory  # noqa: E402
+
+
+def fig2(traj: Trajectory, path: str | Path, title: str = "") -> Path:
+    """Draws each joint's trajectory (deg) with its via-points (triangles) and, below, the
+    predicted total current: Igap + velocity part (dash-dot) and with the torque term (dashed),
+    each interval's t*_i marked (squares and circles), and the current limit."""
+    t = np.linspace(0.0, traj.duration, max(int(traj.duration * 200), 400))
+    q = traj.sample(t)[0]
+    iv, it = traj.current(t)
+    ts = traj.t_star
+    sv, st = traj.current(ts)
+    fig, (ax, bx) = plt.subplots(2, 1, figsize=(9, 7), sharex=True, gridspec_kw={"height_ratios": [3, 2]})
+    vt = traj.via_times
+    for j in range(6):
+        (line,) = ax.plot(t, np.degrees(q[:, j]), label=f"joint {j + 1}")
+        ax.plot(vt, np.degrees(traj.via_points[:, j]), "^", color=line.get_color(), ms=6)
+    ax.set_ylabel("joint position (deg)")
+    ax.legend(ncol=6, fontsize=8, loc="upper center")
+    ax.grid(alpha=0.3)
+    ax.set_title(title or f"Optimized trajectory: {traj.duration:.2f} s, objective {traj.objective:.1f}")
+    bx.plot(t, iv, "-.", label="Igap + velocity part")
+    bx.plot(t, it, "--", label="with torque term")
+    bx.plot(ts, sv, "s", mfc="none", label="t*_i (velocity part)")
+    bx.plot(ts, st, "o", mfc="none", label="t*_i (with torque)")
+    for x in traj.knot_times:
+        bx.axvline(x, color="0.85", lw=0.8, zorder=0)
+    if traj.current_limit is not None:
+        bx.axhline(traj.current_limit, color="r", lw=1, label=f"limit {traj.current_limit:g} A")
+    bx.set_xlabel("time (s)")
+    bx.set_ylabel("predicted current (A)")
+    bx.legend(fontsize=8, loc="lower right")
+    bx.grid(alpha=0.3)
+    fig.tight_layout()
+    import io
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110)
+    plt.close(fig)
+    return write_atomic(path, buf.getvalue())
