@@ -14,6 +14,10 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 /// Per-joint limits (SI) for the planner: velocity, acceleration, jerk, position min and max.
+/// A NumPy float64 array returned to Python.
+type Array<'py> = Bound<'py, PyArrayDyn<f64>>;
+
+/// Per-joint limits (SI).
 type JointArrays = ([f64; DOF], [f64; DOF], [f64; DOF], [f64; DOF], [f64; DOF]);
 
 fn limits(robot: &Robot, l: &JointArrays, current: f64) -> cubearm::Result<Limits> {
@@ -187,7 +191,7 @@ fn spline_t_star(
 }
 
 fn robot_limits(r: &Robot) -> JointArrays {
-    let f = |g: &dyn Fn(usize) -> f64| std::array::from_fn(|j| g(j));
+    let f = |g: &dyn Fn(usize) -> f64| std::array::from_fn(g);
     (
         f(&|j| r.joints[j].actuator.max_velocity),
         f(&|j| r.joints[j].actuator.max_acceleration),
@@ -206,7 +210,7 @@ fn spline_current<'py>(
     spline: &PySpline,
     t: Vec<f64>,
     abs_torque: bool,
-) -> PyResult<(Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArrayDyn<f64>>)> {
+) -> PyResult<(Array<'py>, Array<'py>)> {
     guard(py, || {
         if let Some(i) = t.iter().position(|x| !x.is_finite()) {
             return Err(input(py, format!("t[{i}] must be finite, got {}", t[i])));
