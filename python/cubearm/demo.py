@@ -27,7 +27,6 @@ DEMO_VIA_DEG = np.array([
 ])
 
 NOT_BUILT = [
-    ("trajectory planner (section III)", "issue 3"),
     ("collision checking with OBBs, task planning (section III)", "issue 4"),
     ("tracking control and simulated arm, Figures 2-5 (sections IV, V)", "issue 5"),
     ("PowerCube CAN driver and simulated modules", "issue 6"),
@@ -57,6 +56,14 @@ def run_demo(out: Path, robot_name: str = "powercube6") -> int:
     chosen = _step("IK of the targets, nearest valid solution", choose)
     counts = [len(robot.ik(t)) for t in poses]
     static = _step("inverse dynamics: static torques at the via-points", lambda: robot.gravity(chosen))
+    from .plan import plan
+    from .report.fig2 import fig2
+
+    traj = _step("plan: time-jerk optimal, kT = 10, kJ = 1, 25 A", lambda: plan(robot, chosen))
+    check = _step("dense check of every limit at 1 kHz", lambda: traj.check(1000.0))
+    _step("Figure 2 and trajectory files", lambda: (
+        fig2(traj, out / "fig2.png"), traj.to_csv(str(out / "trajectory.csv")),
+        write_atomic(out / "trajectory.json", traj.to_json())))
     g = robot.actuator("gear_ratio")
     current = robot.actuator("igap").sum() + (robot.actuator("km") * np.abs(static) / g).sum(axis=1)
 
@@ -65,7 +72,7 @@ def run_demo(out: Path, robot_name: str = "powercube6") -> int:
         "",
         f"Arm: **{robot.name}**, {robot.description}.",
         "",
-        "Stage of the project: the foundation (robot model, kinematics, closed-form IK, dynamics).",
+        "Stage of the project: robot model, kinematics, closed-form IK, dynamics and the planner.",
         "The demo starts from joint via-points (the task planner has not landed), maps them to",
         "Cartesian targets and back through the closed-form IK.",
         "",
@@ -80,7 +87,17 @@ def run_demo(out: Path, robot_name: str = "powercube6") -> int:
             f"{np.array2string(np.degrees(q), precision=1)} | {np.array2string(tau, precision=2)} | {i:.2f} |"
         )
     err = max(float(np.abs(robot.fk(chosen) - poses).max()), 0.0)
-    lines += ["", f"Largest pose error of the chosen IK solutions: {err:.2e}.", "", "## Not built yet", ""]
+    lines += ["", f"Largest pose error of the chosen IK solutions: {err:.2e}.", ""]
+    st = traj.stats
+    lines += [
+        "## Trajectory (section III)", "",
+        f"Duration {traj.duration:.3f} s, objective {traj.objective:.3f} (kT = 10, kJ = 1, current limit 25 A); "
+        f"SLSQP: {st['iterations']} iterations, {st['evaluations']} evaluations, {1e3 * st['solve_time_s']:.1f} ms; "
+        f"uniform slow-down after the dense check: x{st['repair_scale']:.5f}.", "",
+        "| limit | largest ratio over the trajectory (1 kHz) |", "|---|---|",
+    ] + [f"| {k} | {np.round(np.asarray(check[k]), 4).tolist()} |" for k in ("velocity", "acceleration", "jerk", "position")] + [
+        f"| current | {check['current']:.4f} ({check['max_current']:.2f} A at {check['max_current_time']:.2f} s) |",
+        "", "![Figure 2](fig2.png)", "", "## Not built yet", ""]
     lines += [f"- {what} ({issue})" for what, issue in NOT_BUILT]
     write_atomic(out / "report.md", "\n".join(lines) + "\n")
     print(f"  wrote {out / 'report.md'}")
