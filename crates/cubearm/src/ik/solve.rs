@@ -73,7 +73,9 @@ pub fn solve_branches(robot: &Robot, target: &Frame, q_ref: &[f64; DOF]) -> Bran
     let p = pb.r * c + pb.p;
     let (px, py, pz) = (p.x, p.y, p.z - g.d1);
     let k = -g.s1 * g.lateral;
-    let r = px.hypot(py);
+    // sqrt of squares rather than hypot: the scales are metres, no overflow, and glibc's
+    // hypot costs as much as an atan2
+    let r = (px * px + py * py).sqrt();
     let theta1: [f64; 2] = if r < SING && k.abs() < SING {
         let t = q_ref[0] + g.offsets[0];
         [t, t + std::f64::consts::PI]
@@ -111,13 +113,14 @@ pub fn solve_branches(robot: &Robot, target: &Frame, q_ref: &[f64; DOF]) -> Bran
         let rz1 = Matrix3::new(co, -s, 0.0, s, co, 0.0, 0.0, 0.0, 1.0);
         let n = (g.base.r * rz1 * g.x1).transpose() * target.r;
         let ac = kappa.clamp(-1.0, 1.0).acos();
+        let shoulder = v.atan2(u); // shared by both elbows
         let elbows: &[f64] = if ac < SING { &[0.0] } else { &[ac, -ac] };
         for &e in elbows {
             let t3 = g.forearm_angle + e;
             let (s3t, c3t) = t3.sin_cos();
             let px2 = a2 + c3t * g.a3 + s3t * g.sd4;
             let py2 = g.c2 * (s3t * g.a3 - c3t * g.sd4);
-            let t2 = v.atan2(u) - py2.atan2(px2);
+            let t2 = shoulder - py2.atan2(px2);
             let q123 = [t1 - g.offsets[0], t2 - g.offsets[1], t3 - g.offsets[2]];
             // R_03 RotX(alpha_3) = [RotX(a0) Rz(t1) RotX(a1)] Rz(t2 + c2 t3) [RotX(a2) RotX(a3)]
             let (sp, cp) = (t2 + g.c2 * t3).sin_cos();
@@ -139,7 +142,7 @@ fn wrist(robot: &Robot, m: &Matrix3<f64>, q123: [f64; 3], q_ref: &[f64; DOF], ou
     let j = &robot.joints;
     let [_, s4, s5] = g.s_wrist;
     let c5 = -s4 * s5 * m[(2, 2)];
-    let hyp = m[(0, 2)].hypot(m[(1, 2)]);
+    let hyp = (m[(0, 2)] * m[(0, 2)] + m[(1, 2)] * m[(1, 2)]).sqrt();
     let mut push = |t4: f64, t5: f64| {
         // q6 from what is left of the rotation: Rz(t6) = (Rz(t4) RotX(a4) Rz(t5) RotX(a5))^T M
         let rz4 = Matrix3::new(
