@@ -1,0 +1,61 @@
+"""The PowerCube CAN layer: frames, driver, safety rules, the tracking loop over the bus and
+simulated modules.
+
+>>> import cubearm
+>>> from cubearm.can import simulated_bus, run_on_bus, discrete_gains
+>>> robot = cubearm.Robot.powercube6()
+>>> driver, arm = simulated_bus(robot)          # virtual bus, simulated clock
+>>> q0 = arm.positions()
+>>> ref = lambda t: (q0, 0 * q0, 0 * q0)
+>>> result = run_on_bus(driver, robot, ref, discrete_gains(0.0164), t_end=0.1)
+>>> result.completed
+True
+"""
+
+from . import protocol
+from .clock import RealClock, SimClock
+from .driver import ModuleInfo, PowerCubeBus, Reply, open_bus
+from .errors import CanError, ModuleError, SafetyError
+from .log import FrameLog, FrameRecord, read_csv
+from .loop import SCHEMES, ModuleCycleStats, RunResult, discrete_gains, run_on_bus
+from .physics import KinematicBackend, ModuleCommand, PhysicsBackend
+from .protocol import Cmd, Config, Frame, Motion, Param, ReplyMatch, ShortState, State
+from .safety import SafetyGuard
+from .sim import Fault, SensorNoise, SimulatedArm, simulated_bus
+
+__all__ = [
+    "protocol",
+    "RealClock",
+    "SimClock",
+    "PowerCubeBus",
+    "ModuleInfo",
+    "Reply",
+    "open_bus",
+    "CanError",
+    "ModuleError",
+    "SafetyError",
+    "FrameLog",
+    "FrameRecord",
+    "read_csv",
+    "run_on_bus",
+    "RunResult",
+    "ModuleCycleStats",
+    "discrete_gains",
+    "SCHEMES",
+    "KinematicBackend",
+    "ModuleCommand",
+    "PhysicsBackend",
+    "Cmd",
+    "Config",
+    "Frame",
+    "Motion",
+    "Param",
+    "ReplyMatch",
+    "ShortState",
+    "State",
+    "SafetyGuard",
+    "SimulatedArm",
+    "SensorNoise",
+    "Fault",
+    "simulated_bus",
+]
