@@ -48,6 +48,10 @@ class PlanningError(CubearmError):
     """No trajectory meets the limits, or the solver did not converge."""
 
 
+class CollisionError(CubearmError):
+    """A collision query got invalid input (a bad box, margin or velocity bound)."""
+
+
 __all__ = [
     "CubearmError",
     "ModelError",
@@ -56,4 +60,5 @@ __all__ = [
     "IkError",
     "DynamicsError",
     "PlanningError",
+    "CollisionError",
 ]

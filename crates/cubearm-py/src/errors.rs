@@ -36,6 +36,7 @@ pub fn to_py(py: Python<'_>, e: Error) -> PyErr {
         }
         Error::Dynamics(_) => py_error(py, "DynamicsError", msg, &[]),
         Error::Plan(_) => py_error(py, "PlanningError", msg, &[]),
+        Error::Collision(_) => py_error(py, "CollisionError", msg, &[]),
     }
 }
 

@@ -24,6 +24,9 @@ pub enum Error {
     /// A dynamics computation failed (e.g. a singular mass matrix).
     #[error("dynamics: {0}")]
     Dynamics(String),
+    /// A collision query got invalid input (a bad box, margin, velocity bound).
+    #[error("collision: {0}")]
+    Collision(#[from] crate::collision::CollisionError),
     /// A planning problem is malformed (limits, via-points, options).
     #[error("planning: {0}")]
     Plan(#[from] crate::planner::PlanError),

@@ -12,6 +12,8 @@
 //! * [`spline`]: rest-to-rest cubic splines through via-points, with derivatives w.r.t. the
 //!   interval lengths (III);
 //! * [`planner`]: the time-jerk objective and every constraint family with gradients (III);
+//! * [`collision`]: oriented bounding boxes, the separating-axis test, self- and environment
+//!   collision of configurations and trajectories (III);
 //! * [`urdf`]: export to URDF, for other tools.
 //!
 //! ```
@@ -23,6 +25,7 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod collision;
 pub mod dynamics;
 pub mod error;
 pub mod ik;

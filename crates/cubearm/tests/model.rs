@@ -133,11 +133,17 @@ fn boxes_and_payload_parse() {
         + "\n[[base_box]]\ncenter_cm = [0.0, 0.0, 10.0]\nsize_cm = [30.0, 30.0, 20.0]\nrpy_deg = [0.0, 0.0, 45.0]\n";
     let r = Robot::from_toml(&t, "x").unwrap();
     assert_eq!(r.payload.unwrap().mass, 0.5);
-    assert_eq!(r.base_boxes.len(), 1);
-    assert!((r.base_boxes[0].size.x - 0.3).abs() < 1e-15);
+    // the built-in file has its own base boxes; the one added here comes last
+    let n = Robot::powercube6().base_boxes.len();
+    assert_eq!(r.base_boxes.len(), n + 1);
+    assert!((r.base_boxes[n].size.x - 0.3).abs() < 1e-15);
     let bad = t.replace(
         "size_cm = [30.0, 30.0, 20.0]",
         "size_cm = [30.0, 0.0, 20.0]",
     );
-    assert!(load_err(&bad).contains("base_box 1.size: every edge must be > 0"));
+    let e = load_err(&bad);
+    assert!(
+        e.contains(&format!("base_box {}.size: every edge must be > 0", n + 1)),
+        "{e}"
+    );
 }
