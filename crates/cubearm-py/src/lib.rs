@@ -6,6 +6,8 @@
 //! into `cubearm.CubearmError` instead of letting it cross into Python.
 
 mod arrays;
+mod collision;
+mod control;
 mod dynamics;
 mod errors;
 mod ik;
@@ -26,6 +28,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     dynamics::register(m)?;
     spline::register(m)?;
     planner::register(m)?;
+    control::register(m)?;
     urdf::register(m)?;
+    collision::register(m)?;
     Ok(())
 }

@@ -14,6 +14,9 @@
 //! * [`planner`]: the time-jerk objective and every constraint family with gradients (III);
 //! * [`collision`]: oriented bounding boxes, the separating-axis test, self- and environment
 //!   collision of configurations and trajectories (III);
+//! * [`control`]: discrete pole-placement tracking control and its time-stamped loop (IV);
+//! * [`plant`]: the plants it drives: the ideal double integrator and the simulated PowerCube
+//!   arm (IV, V);
 //! * [`urdf`]: export to URDF, for other tools.
 //!
 //! ```
@@ -26,12 +29,14 @@
 #![warn(missing_docs)]
 
 pub mod collision;
+pub mod control;
 pub mod dynamics;
 pub mod error;
 pub mod ik;
 pub mod kinematics;
 pub mod model;
 pub mod planner;
+pub mod plant;
 pub mod spline;
 pub mod urdf;
 

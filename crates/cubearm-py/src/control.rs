@@ -1,0 +1,131 @@
+//! Tracking control: gain design and closed-loop runs over the simulated plants.
+
+use crate::errors::{guard, input, to_py};
+use crate::model::PyRobot;
+use crate::spline::PySpline;
+use cubearm::control::{design_gains as core_design, run, RunOptions, Saturation};
+use cubearm::plant::{BusTiming, IdealPlant, Plant, PowerCubeConfig, PowerCubePlant};
+use cubearm::DOF;
+use numpy::{PyArray1, PyArray2};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+/// Discrete pole placement for the sampled double integrator: period T (s), continuous poles
+/// (1/s) -> (kd [k1, k2], discrete poles [z1, z2]).
+#[pyfunction]
+fn design_gains(py: Python<'_>, period: f64, poles: [f64; 2]) -> PyResult<([f64; 2], [f64; 2])> {
+    guard(py, || {
+        let g = core_design(period, poles).map_err(|e| to_py(py, e))?;
+        Ok((g.kd, g.poles_discrete))
+    })
+}
+
+/// Runs the discrete controller against a simulated plant ("ideal" or "powercube") tracking the
+/// spline, for t_end s; returns the time-stamped signals as arrays (rows = cycles, cols = joints).
+#[pyfunction]
+#[pyo3(signature = (robot, spline, plant, t_end, period, poles, initial_offset, seed, saturation, adapt_period, clean))]
+#[allow(clippy::too_many_arguments)]
+fn simulate<'py>(
+    py: Python<'py>,
+    robot: &PyRobot,
+    spline: &PySpline,
+    plant: &str,
+    t_end: f64,
+    period: f64,
+    poles: [f64; 2],
+    initial_offset: [f64; DOF],
+    seed: u64,
+    saturation: bool,
+    adapt_period: bool,
+    clean: bool,
+) -> PyResult<Bound<'py, PyDict>> {
+    guard(py, || {
+        if initial_offset.iter().any(|v| !v.is_finite()) {
+            return Err(input(py, "initial_offset must be finite".into()));
+        }
+        let r = &robot.inner;
+        let gains = core_design(period, poles).map_err(|e| to_py(py, e))?;
+        let s = &spline.inner;
+        let reference = |t: f64| {
+            let (mut q, mut qd, mut qdd) = ([0.0; DOF], [0.0; DOF], [0.0; DOF]);
+            s.position_at(t, &mut q);
+            s.velocity_at(t, &mut qd);
+            s.acceleration_at(t, &mut qdd);
+            (q, qd, qdd)
+        };
+        let options = RunOptions {
+            place: true,
+            initial_offset,
+            saturation: saturation.then(|| Saturation::from_robot(r)),
+            robot: Some(r),
+            adapt_to_measured_period: adapt_period,
+        };
+        // "clean": exact slots at the design period (the discrete design is then exact); else the
+        // paper's bus (16.4 ms, jitter, command latency)
+        let timing = if clean {
+            BusTiming::exact(period)
+        } else {
+            BusTiming::paper()
+        };
+        let result = py.detach(|| -> cubearm::Result<_> {
+            let mut p: Box<dyn Plant> = match plant {
+                "ideal" => Box::new(IdealPlant::new(timing, seed)?),
+                "powercube" => {
+                    let mut c = if clean {
+                        PowerCubeConfig::clean(r)
+                    } else {
+                        PowerCubeConfig::paper(r, seed)
+                    };
+                    if clean {
+                        c.bus = timing;
+                    }
+                    Box::new(PowerCubePlant::new(r, c)?)
+                }
+                other => {
+                    return Err(cubearm::Error::Input(format!(
+                        "plant must be 'ideal' or 'powercube', got {other:?}"
+                    )))
+                }
+            };
+            run(p.as_mut(), &reference, gains, t_end, &options)
+        });
+        let run = result.map_err(|e| to_py(py, e))?;
+        let n = run.joints.iter().map(|j| j.t.len()).min().unwrap_or(0);
+        let d = PyDict::new(py);
+        let j = &run.joints;
+        let fields: [(&str, fn(&cubearm::control::JointSamples) -> &Vec<f64>); 7] = [
+            ("t", |s| &s.t),
+            ("q_ref", |s| &s.q_ref),
+            ("qd_ref", |s| &s.qd_ref),
+            ("qdd_ref", |s| &s.qdd_ref),
+            ("q", |s| &s.q),
+            ("qd", |s| &s.qd),
+            ("u", |s| &s.u),
+        ];
+        for (name, get) in fields {
+            let rows: Vec<Vec<f64>> = (0..n)
+                .map(|k| (0..DOF).map(|i| get(&j[i])[k]).collect())
+                .collect();
+            d.set_item(name, PyArray2::from_vec2(py, &rows)?)?;
+        }
+        d.set_item("current_t", PyArray1::from_vec(py, run.current_t))?;
+        d.set_item(
+            "current_measured",
+            PyArray1::from_vec(py, run.current_measured),
+        )?;
+        d.set_item(
+            "current_predicted",
+            PyArray1::from_vec(py, run.current_predicted),
+        )?;
+        d.set_item("kd", run.gains.kd)?;
+        d.set_item("poles_discrete", run.gains.poles_discrete)?;
+        d.set_item("period", run.gains.period)?;
+        Ok(d)
+    })
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(design_gains, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    Ok(())
+}
