@@ -10,6 +10,9 @@ use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+/// Reads one signal of a joint's samples.
+type Field = fn(&cubearm::control::JointSamples) -> &Vec<f64>;
+
 /// Discrete pole placement for the sampled double integrator: period T (s), continuous poles
 /// (1/s) -> (kd [k1, k2], discrete poles [z1, z2]).
 #[pyfunction]
@@ -93,7 +96,7 @@ fn simulate<'py>(
         let n = run.joints.iter().map(|j| j.t.len()).min().unwrap_or(0);
         let d = PyDict::new(py);
         let j = &run.joints;
-        let fields: [(&str, fn(&cubearm::control::JointSamples) -> &Vec<f64>); 7] = [
+        let fields: [(&str, Field); 7] = [
             ("t", |s| &s.t),
             ("q_ref", |s| &s.q_ref),
             ("qd_ref", |s| &s.qd_ref),
