@@ -103,6 +103,17 @@ def test_export_urdf_writes_a_file_pinocchio_loads(tmp_path: Path) -> None:
 def test_demo_writes_the_report(tmp_path: Path) -> None:
     p = run("demo", "--out", str(tmp_path / "out"))
     assert p.returncode == 0, p.stderr
-    report = (tmp_path / "out" / "report.md").read_text()
+    out = tmp_path / "out"
+    report = (out / "report.md").read_text()
     assert "powercube6" in report
-    assert "Not built yet" in report or "not built" in report.lower()
+    # the paper's controller numbers, from the design the demo ran
+    assert "Kd = [69.149, 16.153]" in report
+    for f in ("fig2.png", "fig3.png", "fig4.png", "fig5.png", "report.html", "trajectory.json", "run_powercube.csv"):
+        assert (out / f).stat().st_size > 0, f
+    html = (out / "report.html").read_text()
+    assert html.count("data:image/png;base64,") == 4
+    # the tracking figures the report states are the paper's bounds
+    import re
+    pos = re.search(r"\| max abs position error \(rad\) \| (.*) \| < 0.02 \|", report)
+    assert pos is not None
+    assert max(float(v) for v in pos.group(1).split(" | ")) < 0.02

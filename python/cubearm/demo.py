@@ -1,24 +1,26 @@
 """``cubearm demo``: the paper's arm and task, end to end, with a report in ``out/``.
 
-Each stage prints its timing. Stages whose issue has not landed yet are listed in the report as
-not built: nothing is faked.
+Cartesian targets -> closed-form IK (nearest valid solution) -> time-jerk optimal plan (kT = 10,
+kJ = 1, 25 A) -> dense check of every limit -> controller design (T = 16.4 ms, poles -8, -10)
+-> tracking on the ideal plant from a -90 deg error (Fig. 3) and on the simulated PowerCube arm
+(Figs. 4, 5) -> report.md and report.html with Figures 2-5. Each stage prints its timing.
 """
 
 from __future__ import annotations
 
 import time
 from pathlib import Path
-from typing import Callable, TypeVar
+from typing import Any, Callable, TypeVar
 
 import numpy as np
 
-from ._io import write_atomic
 from .robot import Robot
 
 T = TypeVar("T")
 
-# The paper's run uses targets close to the joint limits (section V-B). Joint via-points (deg) of
-# a pick-and-place cycle: start, pick, place near the limits of joints 1, 2, 4, 5, 6, back.
+# The paper's run uses targets close to the joint limits (section V-B). The demo's pick-and-place
+# cycle, given as the joint configurations its Cartesian targets are taken from (deg): start,
+# pick, place near the limits of joints 1, 2, 4, 5, 6, back to the start.
 DEMO_VIA_DEG = np.array([
     [0.0, -60.0, -90.0, 0.0, -30.0, 0.0],
     [150.0, -110.0, -150.0, 120.0, 90.0, 150.0],
@@ -26,80 +28,123 @@ DEMO_VIA_DEG = np.array([
     [0.0, -60.0, -90.0, 0.0, -30.0, 0.0],
 ])
 
-NOT_BUILT = [
-    ("collision checking with OBBs, task planning (section III)", "issue 4"),
-    ("tracking control and simulated arm, Figures 2-5 (sections IV, V)", "issue 5"),
-    ("PowerCube CAN driver and simulated modules", "issue 6"),
-]
 
-
-def _step(name: str, f: Callable[[], T]) -> T:
+def _step(name: str, f: Callable[[], T], timings: list[tuple[str, float]]) -> T:
     t0 = time.perf_counter()
     out = f()
-    print(f"  {name:<52} {1e3 * (time.perf_counter() - t0):8.1f} ms")
+    dt = time.perf_counter() - t0
+    timings.append((name, dt))
+    print(f"  {name:<58} {1e3 * dt:9.1f} ms", flush=True)
     return out
 
 
+def _fmt(a: Any, p: int = 4) -> str:
+    return np.array2string(np.asarray(a, dtype=float), precision=p, separator=", ")
+
+
 def run_demo(out: Path, robot_name: str = "powercube6") -> int:
-    """Runs the demo and writes ``out/report.md``; returns the exit status."""
+    """Runs the demo and writes the report into ``out``; returns the exit status."""
+    from .control import PAPER_PERIOD, PAPER_POLES, design_gains
+    from .plan import plan
+    from .report.document import write_report
+    from .report.fig2 import fig2
+    from .report.tracking import fig3, fig4, fig5
+    from .simulate import simulate
+    from ._io import write_atomic
+
+    timings: list[tuple[str, float]] = []
+    t_all = time.perf_counter()
     print(f"cubearm demo -> {out}/")
-    robot = _step(f"load the arm ({robot_name})", lambda: Robot.load(robot_name))
-    via = np.radians(DEMO_VIA_DEG)
-    poses = _step("forward kinematics of the via-points", lambda: robot.fk(via))
-    # Cartesian targets -> every IK solution -> the one nearest the previous via-point
+    robot = _step(f"load the arm ({robot_name})", lambda: Robot.load(robot_name), timings)
+    poses = _step("Cartesian targets of the pick-and-place cycle", lambda: robot.fk(np.radians(DEMO_VIA_DEG)), timings)
+
     def choose() -> np.ndarray:
-        chosen = [via[0]]
+        chosen = [np.radians(DEMO_VIA_DEG[0])]
         for t in poses[1:]:
             chosen.append(robot.ik_nearest(t, chosen[-1]))
         return np.array(chosen)
 
-    chosen = _step("IK of the targets, nearest valid solution", choose)
+    via = _step("IK: all solutions, nearest valid one per target", choose, timings)
     counts = [len(robot.ik(t)) for t in poses]
-    static = _step("inverse dynamics: static torques at the via-points", lambda: robot.gravity(chosen))
-    from .plan import plan
-    from .report.fig2 import fig2
+    traj = _step("plan: time-jerk optimal, kT = 10, kJ = 1, 25 A", lambda: plan(robot, via), timings)
+    check = _step("dense check of every limit at 1 kHz", lambda: traj.check(1000.0), timings)
+    gains = _step("controller: discrete pole placement", lambda: design_gains(PAPER_PERIOD, PAPER_POLES), timings)
+    offset = np.zeros(6)
+    offset[1] = np.radians(-90.0)
+    ideal = _step("track on the ideal plant from -90 deg on joint 2", lambda: simulate(traj, "ideal", initial_offset=offset), timings)
+    pc = _step("track on the simulated PowerCube arm", lambda: simulate(traj, "powercube", seed=0), timings)
+    out.mkdir(parents=True, exist_ok=True)
 
-    traj = _step("plan: time-jerk optimal, kT = 10, kJ = 1, 25 A", lambda: plan(robot, chosen))
-    check = _step("dense check of every limit at 1 kHz", lambda: traj.check(1000.0))
-    _step("Figure 2 and trajectory files", lambda: (
-        fig2(traj, out / "fig2.png"), traj.to_csv(str(out / "trajectory.csv")),
-        write_atomic(out / "trajectory.json", traj.to_json())))
-    g = robot.actuator("gear_ratio")
-    current = robot.actuator("igap").sum() + (robot.actuator("km") * np.abs(static) / g).sum(axis=1)
+    def figures() -> None:
+        fig2(traj, out / "fig2.png")
+        fig3(ideal, out / "fig3.png")
+        fig4(pc, out / "fig4.png")
+        fig5(pc, out / "fig5.png")
+        traj.to_csv(str(out / "trajectory.csv"))
+        write_atomic(out / "trajectory.json", traj.to_json())
+        pc.to_csv(str(out / "run_powercube.csv"))
 
-    lines = [
-        "# cubearm demo report",
-        "",
-        f"Arm: **{robot.name}**, {robot.description}.",
-        "",
-        "Stage of the project: robot model, kinematics, closed-form IK, dynamics and the planner.",
-        "The demo starts from joint via-points (the task planner has not landed), maps them to",
-        "Cartesian targets and back through the closed-form IK.",
-        "",
-        "## Via-points",
-        "",
-        "| # | target position (m) | IK solutions within limits | chosen q (deg) | static torque (N m) | current at rest (A) |",
-        "|---|---|---|---|---|---|",
-    ]
-    for k, (t, n, q, tau, i) in enumerate(zip(poses, counts, chosen, static, current)):
-        lines.append(
-            f"| {k} | {np.array2string(t[:3, 3], precision=3)} | {n} | "
-            f"{np.array2string(np.degrees(q), precision=1)} | {np.array2string(tau, precision=2)} | {i:.2f} |"
-        )
-    err = max(float(np.abs(robot.fk(chosen) - poses).max()), 0.0)
-    lines += ["", f"Largest pose error of the chosen IK solutions: {err:.2e}.", ""]
+    _step("Figures 2-5, trajectory and run files", figures, timings)
+
+    e_pos, e_vel = pc.max_errors_after(0.2)
+    e2 = ideal.errors()[0][:, 1]
+    t2 = ideal.t[:, 1]
+    settled = t2[np.nonzero(np.abs(e2) >= 1e-3)[0][-1] + 1] if np.any(np.abs(e2) >= 1e-3) else 0.0
+    overshoot = max(float(e2.max()), 0.0)
+    di = pc.current_measured - pc.current_predicted
     st = traj.stats
-    lines += [
-        "## Trajectory (section III)", "",
-        f"Duration {traj.duration:.3f} s, objective {traj.objective:.3f} (kT = 10, kJ = 1, current limit 25 A); "
-        f"SLSQP: {st['iterations']} iterations, {st['evaluations']} evaluations, {1e3 * st['solve_time_s']:.1f} ms; "
-        f"uniform slow-down after the dense check: x{st['repair_scale']:.5f}.", "",
-        "| limit | largest ratio over the trajectory (1 kHz) |", "|---|---|",
-    ] + [f"| {k} | {np.round(np.asarray(check[k]), 4).tolist()} |" for k in ("velocity", "acceleration", "jerk", "position")] + [
-        f"| current | {check['current']:.4f} ({check['max_current']:.2f} A at {check['max_current_time']:.2f} s) |",
-        "", "![Figure 2](fig2.png)", "", "## Not built yet", ""]
-    lines += [f"- {what} ({issue})" for what, issue in NOT_BUILT]
-    write_atomic(out / "report.md", "\n".join(lines) + "\n")
-    print(f"  wrote {out / 'report.md'}")
-    print("  not built yet: " + "; ".join(w for w, _ in NOT_BUILT))
+    lim = traj.limits
+    md = [
+        "# cubearm demo report", "",
+        f"Arm: **{robot.name}**, {robot.description}.", "",
+        "## The arm (Tables I-V)", "",
+        "| joint | alpha (deg) | a (m) | d (m) | q min (deg) | q max (deg) | module | v max (deg/s) | a max (deg/s2) | jerk max (deg/s3) |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for j, row in enumerate(robot.mdh):
+        md.append(f"| {j + 1} | {np.degrees(row[0]):.0f} | {row[1]:.3f} | {row[2]:.3f} | {np.degrees(robot.q_min[j]):.0f} | "
+                  f"{np.degrees(robot.q_max[j]):.0f} | {robot.modules[j]} | {np.degrees(lim.velocity[j]):.0f} | "
+                  f"{np.degrees(lim.acceleration[j]):.0f} | {np.degrees(lim.jerk[j]):.0f} |")
+    md += ["", "## The task", "",
+           "A pick-and-place cycle with Cartesian targets near the joint limits (as the paper's run). "
+           "Each target goes through the closed-form IK; the valid solution nearest the previous via-point is kept.", "",
+           "| # | target position (m) | IK solutions within limits | chosen q (deg) |", "|---|---|---|---|"]
+    for k, (t, n, q) in enumerate(zip(poses, counts, via)):
+        md.append(f"| {k} | {_fmt(t[:3, 3], 3)} | {n} | {_fmt(np.degrees(q), 1)} |")
+    md += [
+        "", f"Largest pose error of the chosen solutions: {float(np.abs(robot.fk(via) - poses).max()):.2e}.", "",
+        "## The planner (section III)", "",
+        f"Duration **{traj.duration:.3f} s**, objective {traj.objective:.3f}; SLSQP {st['iterations']} iterations, "
+        f"{st['evaluations']} evaluations, solve time {1e3 * st['solve_time_s']:.1f} ms; after the 1 kHz check the "
+        f"trajectory was slowed uniformly by x{st['repair_scale']:.5f} (the paper's candidate times t*_i miss the "
+        "true current peak between them by that much).", "",
+        f"Interval lengths h (s): {_fmt(traj.h, 3)}.", "",
+        "Largest ratio to every limit over the whole trajectory (1 kHz; 1 = at the limit, active):", "",
+        "| limit | joint 1 | joint 2 | joint 3 | joint 4 | joint 5 | joint 6 |", "|---|---|---|---|---|---|---|",
+    ]
+    for k in ("velocity", "acceleration", "jerk", "position"):
+        md.append(f"| {k} | " + " | ".join(f"{v:.4f}" for v in check[k]) + " |")
+    md += ["", f"Current: {check['max_current']:.3f} A at {check['max_current_time']:.2f} s (limit 25 A, ratio {check['current']:.4f}).",
+           "", "![Figure 2](fig2.png)", "",
+           "## The controller (section IV)", "",
+           f"T = {1e3 * gains.period:.1f} ms, continuous poles {gains.poles_continuous[0]:g}, {gains.poles_continuous[1]:g} rad/s: "
+           f"**Kd = [{gains.kd[0]:.3f}, {gains.kd[1]:.3f}]**, discrete poles {gains.poles[0]:.4f}, {gains.poles[1]:.4f} "
+           "(the paper: Kd = [69.149, 16.153], poles 0.877, 0.8487).", "",
+           "## Tracking (section V)", "",
+           f"Ideal plant, joint 2 from -90 deg: the error stays below 1e-3 rad from {settled:.2f} s; largest overshoot "
+           f"past the reference {overshoot:.2e} rad (the zero-order hold's residual on a moving reference).", "",
+           "![Figure 3](fig3.png)", "",
+           "Simulated PowerCube arm (rigid-body dynamics, module ramp generators and servos, 16.4 ms bus cycle with "
+           "jitter, 0.02 deg encoders, smallest velocity and acceleration), after a 0.2 s transient:", "",
+           "| | joint 1 | joint 2 | joint 3 | joint 4 | joint 5 | joint 6 | the paper |", "|---|---|---|---|---|---|---|---|",
+           "| max abs position error (rad) | " + " | ".join(f"{v:.4f}" for v in e_pos) + " | < 0.02 |",
+           "| max abs velocity error (rad/s) | " + " | ".join(f"{v:.4f}" for v in e_vel) + " | < 0.03 |",
+           "", f"Measured minus predicted current: {di.min():.2f} to {di.max():.2f} A (the paper saw up to 5 A).", "",
+           "![Figure 4](fig4.png)", "", "![Figure 5](fig5.png)", "",
+           "## Timings", "", "| stage | ms |", "|---|---|"]
+    md += [f"| {n} | {1e3 * dt:.1f} |" for n, dt in timings]
+    md += ["", "Not in this demo yet: the OBB collision check of the via-points and along the trajectory "
+           "(issue 4) and the run over the CAN bus against simulated modules (issue 6)."]
+    write_report(out, "\n".join(md) + "\n", "cubearm demo report")
+    print(f"  wrote {out / 'report.md'} and {out / 'report.html'} ({time.perf_counter() - t_all:.1f} s in all)")
     return 0

@@ -10,7 +10,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .._io import write_atomic  # noqa: E402
+from ._png import save  # noqa: E402
 from ..plan import Trajectory  # noqa: E402
 
 
@@ -45,9 +45,4 @@ def fig2(traj: Trajectory, path: str | Path, title: str = "") -> Path:
     bx.legend(fontsize=8, loc="lower right")
     bx.grid(alpha=0.3)
     fig.tight_layout()
-    import io
-
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110)
-    plt.close(fig)
-    return write_atomic(path, buf.getvalue())
+    return save(fig, path)
