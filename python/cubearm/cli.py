@@ -158,6 +158,35 @@ def cmd_plan(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_run(args: argparse.Namespace) -> int:
+    from .can import FrameLog, PowerCubeBus, open_bus, run_on_bus, simulated_bus
+    from .control import design_gains
+    from .plan import Trajectory
+
+    try:
+        text = Path(args.trajectory).read_text(encoding="utf-8")
+    except OSError as e:
+        raise CubearmError(f"{args.trajectory}: cannot read the trajectory: {e.strerror}") from None
+    robot = _robot(args) if args.robot != "powercube6" else None
+    traj = Trajectory.from_json(text, robot)
+    robot = traj.robot
+    q0 = traj.sample(0.0)[0]
+    log = FrameLog(args.log, keep=False) if args.log else FrameLog(keep=False)
+    if args.bus == "sim":
+        # simulated modules on a virtual bus with a simulated clock, placed at the start
+        driver, arm = simulated_bus(robot, q0=q0, driver_kwargs={"log": log, "dry_run": args.dry_run})
+    else:
+        driver = PowerCubeBus(None if args.dry_run else open_bus(args.bus), log=log, dry_run=args.dry_run,
+                              own_bus=True)
+    g = design_gains(args.period)
+    result = run_on_bus(driver, robot, lambda t: traj.sample(t)[:3], g.kd, traj.duration + args.settle,
+                        scheme=args.scheme)
+    print(result.summary())
+    if args.log:
+        print(f"frame log: {args.log}")
+    return 0 if result.completed else 2
+
+
 def cmd_demo(args: argparse.Namespace) -> int:
     from .demo import run_demo
 
@@ -205,6 +234,25 @@ def build_parser() -> argparse.ArgumentParser:
     pl.add_argument("--rate", type=float, default=100.0, help="CSV sample rate, Hz (default 100)")
     pl.add_argument("--json", action="store_true", help="JSON summary")
     pl.set_defaults(func=cmd_plan)
+
+    rn = sub.add_parser("run", parents=[common], help="track a planned trajectory over the CAN bus (or simulated modules)")
+    rn.add_argument("trajectory", help="trajectory.json from `cubearm plan`")
+    rn.add_argument("--bus", default="sim", help="'sim' (simulated modules, virtual bus) or INTERFACE:CHANNEL, "
+                    "e.g. socketcan:can0, pcan:PCAN_USBBUS1, virtual:ch0")
+    rn.add_argument("--scheme", choices=("paper", "acc", "pipelined"), default="paper",
+                    help="commands per cycle: the paper's 3 round trips per module, 2 (ramp velocity set once), "
+                    "or 2 pipelined over all modules")
+    rn.add_argument("--period", type=float, default=0.0164, help="controller design period, s (default 16.4 ms)")
+    rn.add_argument("--settle", type=float, default=0.5, help="time after the trajectory's end, s")
+    rn.add_argument("--log", help="CSV log of every frame sent and received")
+    rn.add_argument("--dry-run", action="store_true", help="send nothing; log what would be sent")
+    rn.set_defaults(func=cmd_run)
+
+    from .identify import add_arguments as identify_arguments, cmd_identify
+
+    idf = sub.add_parser("identify", help="identify Igap, KB, KM of the modules (paper V-A) by robust regression")
+    identify_arguments(idf)
+    idf.set_defaults(func=cmd_identify)
 
     d = sub.add_parser("demo", parents=[common], help="the paper's arm and task end to end; report in --out")
     d.add_argument("--out", default="out", help="output folder (default out/)")
