@@ -127,33 +127,66 @@ def cmd_export_urdf(args: argparse.Namespace) -> int:
 
 
 def cmd_plan(args: argparse.Namespace) -> int:
-    from .plan import plan
+    from .report.fig1 import fig1
     from .report.fig2 import fig2
     from .task import load_task
+    from .task_plan import plan_task
 
     task = load_task(args.task)
     t0 = time.perf_counter()
-    traj = plan(task.robot, task.via_points, **task.planner)
+    # joint or Cartesian: IK (Cartesian), via-point and trajectory collision checks, the planner
+    result = plan_task(task.robot, task)
+    traj = result.trajectory
+    via = result.via_points
+    at = args.fig1_at
+    if at == "start":
+        k = 0
+    else:
+        try:
+            k = int(at)
+        except ValueError:
+            raise CubearmError(f"--fig1-at: expected 'start' or a via-point number 0..{len(via) - 1}, got {at!r}") from None
+        if not 0 <= k < len(via):
+            raise CubearmError(f"--fig1-at: via-point {k} does not exist (0..{len(via) - 1})")
     out = Path(args.out)
     traj.to_csv(str(out / "trajectory.csv"), rate_hz=args.rate)
     write_atomic(out / "trajectory.json", traj.to_json())
     fig2(traj, out / "fig2.png", title=f"{task.name}: {traj.duration:.2f} s")
+    fig1(task.robot, via[k], out / "fig1.png", env=result.environment, margin=task.margin,
+         title=f"{task.name}: via-point {k}{' (start)' if k == 0 else ''}, q = "
+               f"{np.degrees(via[k]).round(1).tolist()} deg")
     check = traj.check(1000.0)
+    coll = result.collision
     summary = {
         "task": task.name, "robot": task.robot.name, "duration_s": traj.duration, "objective": traj.objective,
         "h_s": traj.h.tolist(), "iterations": traj.stats["iterations"], "solve_time_s": traj.stats["solve_time_s"],
         "repair_scale": traj.stats["repair_scale"], "max_current_A": check["max_current"],
         "max_ratio": {k: float(np.max(check[k])) for k in ("velocity", "acceleration", "jerk", "position", "current")},
-        "files": [str(out / n) for n in ("trajectory.csv", "trajectory.json", "fig2.png")],
+        "via_points_deg": np.degrees(via).tolist(),
+        "targets": [{"name": c.target.name, "solutions": len(c.solutions), "collision_free": int(c.free.sum()),
+                     "chosen_deg": np.degrees(c.q).tolist(), "distance": c.distance} for c in result.choices],
+        "collision": None if coll is None else {
+            "ok": coll.ok, "margin_m": coll.margin, "samples": coll.samples, "step_s": coll.step,
+            "t_s": coll.t, "pair": None if coll.pair is None else str(coll.pair),
+            "environment_boxes": len(result.environment)},
+        "files": [str(out / n) for n in ("trajectory.csv", "trajectory.json", "fig2.png", "fig1.png")],
     }
+    if coll is not None and not coll.ok:
+        print(f"cubearm: warning: {coll}", file=sys.stderr)
     if args.json:
         print(json.dumps(summary))
     else:
-        print(f"{task.name}: {len(task.via_points)} via-points, duration {traj.duration:.3f} s, "
+        kind = f"{len(task.targets)} Cartesian targets -> " if task.is_cartesian else ""
+        print(f"{task.name}: {kind}{len(via)} via-points, duration {traj.duration:.3f} s, "
               f"objective {traj.objective:.3f} ({traj.stats['iterations']} iterations, "
               f"{1e3 * (time.perf_counter() - t0):.0f} ms)")
+        for c in result.choices:
+            print(f"  {c.target.name}: {len(c.solutions)} solutions within the limits, {int(c.free.sum())} "
+                  f"collision-free; chosen {np.degrees(c.q).round(2).tolist()} deg")
         print("largest ratio to each limit (1 kHz check): " + ", ".join(
             f"{k} {v:.3f}" for k, v in summary["max_ratio"].items()))
+        if coll is not None:
+            print(f"collision check: {coll}")
         print(f"wrote {', '.join(summary['files'])}")
     return 0
 
@@ -233,6 +266,8 @@ def build_parser() -> argparse.ArgumentParser:
     pl.add_argument("--out", default="out", help="output folder (default out/)")
     pl.add_argument("--rate", type=float, default=100.0, help="CSV sample rate, Hz (default 100)")
     pl.add_argument("--json", action="store_true", help="JSON summary")
+    pl.add_argument("--fig1-at", default="start", metavar="WHICH",
+                    help="configuration drawn in fig1.png: 'start' (default) or a via-point number")
     pl.set_defaults(func=cmd_plan)
 
     rn = sub.add_parser("run", parents=[common], help="track a planned trajectory over the CAN bus (or simulated modules)")
@@ -244,6 +279,9 @@ def build_parser() -> argparse.ArgumentParser:
                     "or 2 pipelined over all modules")
     rn.add_argument("--period", type=float, default=0.0164, help="controller design period, s (default 16.4 ms)")
     rn.add_argument("--settle", type=float, default=0.5, help="time after the trajectory's end, s")
+    rn.add_argument("--physics", choices=("powercube", "kinematic"), default="powercube",
+                    help="physics of the simulated modules (--bus sim): the rigid-body arm with module servos "
+                    "(default) or each module following its ramp exactly")
     rn.add_argument("--log", help="CSV log of every frame sent and received")
     rn.add_argument("--dry-run", action="store_true", help="send nothing; log what would be sent")
     rn.set_defaults(func=cmd_run)

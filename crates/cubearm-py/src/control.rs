@@ -130,5 +130,88 @@ fn simulate<'py>(
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(design_gains, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_class::<PyPowerCubeArm>()?;
     Ok(())
+}
+
+/// The simulated PowerCube arm driven module by module with extended ramp commands (the
+/// physics behind the simulated CAN modules).
+#[pyclass(name = "PowerCubeArm", module = "cubearm._native", unsendable)]
+pub struct PyPowerCubeArm {
+    plant: PowerCubePlant,
+}
+
+#[pymethods]
+impl PyPowerCubeArm {
+    /// The arm at rest at q (rad); `seed` seeds the plant's randomness, `clean` drops the
+    /// quantisation, thresholds and current error.
+    #[new]
+    #[pyo3(signature = (robot, q, seed = 0, clean = false))]
+    fn new(
+        py: Python<'_>,
+        robot: &PyRobot,
+        q: [f64; DOF],
+        seed: u64,
+        clean: bool,
+    ) -> PyResult<Self> {
+        guard(py, || {
+            let r = &robot.inner;
+            let c = if clean {
+                PowerCubeConfig::clean(r)
+            } else {
+                PowerCubeConfig::paper(r, seed)
+            };
+            let mut plant = PowerCubePlant::new(r, c).map_err(|e| to_py(py, e))?;
+            plant.place(&q).map_err(|e| to_py(py, e))?;
+            Ok(PyPowerCubeArm { plant })
+        })
+    }
+
+    /// Puts the arm at rest at q (rad) and its clock at 0 s.
+    fn reset(&mut self, py: Python<'_>, q: [f64; DOF]) -> PyResult<()> {
+        guard(py, || self.plant.place(&q).map_err(|e| to_py(py, e)))
+    }
+
+    /// Module `joint` (0-based) takes the ramp (target rad, velocity rad/s, acceleration rad/s^2).
+    fn command_ramp(
+        &mut self,
+        py: Python<'_>,
+        joint: usize,
+        target: f64,
+        velocity: f64,
+        acceleration: f64,
+    ) -> PyResult<()> {
+        guard(py, || {
+            let c = cubearm::plant::RampCommand {
+                target,
+                velocity,
+                acceleration,
+            };
+            self.plant.command_ramp(joint, c).map_err(|e| to_py(py, e))
+        })
+    }
+
+    /// Advances to t (s): (q rad, qd rad/s, per-joint motor currents A from the paper's model).
+    fn advance(
+        &mut self,
+        py: Python<'_>,
+        t: f64,
+    ) -> PyResult<([f64; DOF], [f64; DOF], [f64; DOF])> {
+        guard(py, || {
+            let (q, qd) = self.plant.advance(t).map_err(|e| to_py(py, e))?;
+            let tau = self.plant.torque();
+            let r = self.plant.robot();
+            let i = std::array::from_fn(|j| {
+                let a = &r.joints[j].actuator;
+                a.igap + a.kb * a.gear_ratio * qd[j].abs() + a.km * tau[j].abs() / a.gear_ratio
+            });
+            Ok((q, qd, i))
+        })
+    }
+
+    /// The plant's time, s.
+    #[getter]
+    fn time(&self) -> f64 {
+        self.plant.time()
+    }
 }

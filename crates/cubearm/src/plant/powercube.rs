@@ -134,6 +134,28 @@ impl PowerCubePlant {
         std::array::from_fn(|j| (self.ramps[j].position(), self.ramps[j].velocity()))
     }
 
+    /// Hands module `joint` (0-based) an extended ramp command at once: the entry point of a
+    /// simulated CAN module, which receives the ramp itself rather than an acceleration `u`.
+    ///
+    /// # Errors
+    /// [`crate::Error::Input`] for a bad joint or non-finite command values.
+    pub fn command_ramp(&mut self, joint: usize, c: RampCommand) -> Result<()> {
+        check_joint(joint)?;
+        check_finite("ramp command", &[c.target, c.velocity, c.acceleration])?;
+        self.ramps[joint].command(c);
+        Ok(())
+    }
+
+    /// Advances the arm to `t` (s; whole steps, the state between the last two interpolated) and
+    /// returns the true joint positions (rad) and velocities (rad/s) at `t`.
+    ///
+    /// # Errors
+    /// Whatever a step returns (a singular mass matrix).
+    pub fn advance(&mut self, t: f64) -> Result<([f64; DOF], [f64; DOF])> {
+        self.advance_to(t)?;
+        Ok(self.state_at(t))
+    }
+
     /// Steps until the state is at or past `t` (s).
     fn advance_to(&mut self, t: f64) -> Result<()> {
         while self.time() < t {

@@ -1,0 +1,81 @@
+"""The rigid-body PowerCube arm (Rust, :mod:`cubearm.simulate`'s ``powercube`` plant) as the
+physics of the simulated CAN modules.
+
+Each module's command (:class:`~cubearm.can.physics.ModuleCommand`) becomes an extended ramp
+for that module's ramp generator, which its servo tracks against the arm's dynamics; the modules
+report the true positions and velocities (the simulated modules add their own sensor noise) and
+the paper's motor current per module. Current mode (used by identification) has no model here:
+the servos are position servos; use :class:`~cubearm.can.physics.KinematicBackend` for it.
+"""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .. import _native
+from ..robot import Robot
+from .errors import CanError
+from .physics import ModuleCommand
+
+Array = NDArray[np.float64]
+
+
+class PowerCubeBackend:
+    """Physics backend: the arm's rigid-body dynamics driven by the modules' ramp generators
+    and servos (1 ms steps in Rust). ``clean`` drops quantisation, thresholds and current error."""
+
+    def __init__(self, robot: Robot, seed: int = 0, clean: bool = True) -> None:
+        self.robot = robot
+        self._arm = _native.PowerCubeArm(robot._r, [0.0] * 6, int(seed), bool(clean))
+        self._t0 = 0.0
+        self._last: list[ModuleCommand | None] = [None] * 6
+        self.q = np.zeros(6)
+        self.qd = np.zeros(6)
+        self.qdd = np.zeros(6)
+        self._vmax = robot.actuator("max_velocity")
+        self._amax = robot.actuator("max_acceleration")
+        self._lo, self._hi = robot.q_min, robot.q_max
+
+    def reset(self, t: float, q: ArrayLike, qd: ArrayLike | None = None) -> None:
+        """At rest at ``q`` (rad) at time ``t`` (s); an initial velocity is not supported."""
+        if qd is not None and np.any(np.asarray(qd) != 0):
+            raise CanError("the rigid-body backend starts at rest (qd = 0)")
+        self.q = np.asarray(q, dtype=np.float64).copy()
+        self.qd = np.zeros(6)
+        self._arm.reset(self.q.tolist())
+        self._t0 = float(t)
+        self._last = [None] * 6
+
+    def _ramp(self, j: int, c: ModuleCommand, t: float) -> tuple[float, float, float]:
+        p, v = float(self.q[j]), float(self.qd[j])
+        acc = c.acceleration if c.acceleration > 0 else float(self._amax[j])
+        if c.mode == "ramp":
+            return c.target, c.velocity, c.acceleration
+        if c.mode == "hold":
+            return p, float(self._vmax[j]), float(self._amax[j])
+        if c.mode == "velocity":
+            return (float(self._hi[j]) if c.velocity > 0 else float(self._lo[j])), abs(c.velocity), acc
+        if c.mode == "step":
+            return c.target, abs(c.target - p) / max(c.step_end - t, 1e-3), float(self._amax[j])
+        if c.mode in ("halt", "brake"):
+            return p + np.sign(v) * v * v / (2.0 * acc), abs(v), acc
+        raise CanError(f"module mode {c.mode!r} is not modelled by the rigid-body backend "
+                       "(use KinematicBackend for current mode)")
+
+    def step(self, t: float, commands: Sequence[ModuleCommand]) -> tuple[Array, Array, Array]:
+        """Advances to ``t`` (s) with these commands: (q rad, qd rad/s, currents A), each (6,)."""
+        for j, c in enumerate(commands):
+            last = self._last[j]
+            if last is None or c != last:
+                self._arm.command_ramp(j, *self._ramp(j, c, t))
+                self._last[j] = ModuleCommand(**vars(c))
+        qd_before = self.qd
+        t_before = self._arm.time
+        q, qd, cur = self._arm.advance(t - self._t0)
+        self.q, self.qd = np.asarray(q), np.asarray(qd)
+        dt = max(self._arm.time - t_before, 1e-9)
+        self.qdd = (self.qd - qd_before) / dt
+        return self.q.copy(), self.qd.copy(), np.asarray(cur)

@@ -1,0 +1,52 @@
+"""Hardware in the loop, simulated: the tracking loop over the virtual CAN bus against simulated
+modules whose physics is the rigid-body PowerCube arm tracks as well as the direct simulation."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import cubearm
+from cubearm.can import CanError, ModuleCommand, run_on_bus, simulated_bus
+from cubearm.can.plant_backend import PowerCubeBackend
+from cubearm.control import design_gains
+from cubearm.simulate import simulate
+
+
+@pytest.fixture(scope="module")
+def traj() -> cubearm.Trajectory:
+    r = cubearm.Robot.powercube6()
+    return cubearm.plan(r, np.radians([[0, -60, -90, 0, -30, 0], [60, -90, -70, 60, 40, 60], [0, -60, -90, 0, -30, 0]]))
+
+
+def test_bus_run_on_the_rigid_body_arm_tracks_like_the_direct_simulation(traj: cubearm.Trajectory) -> None:
+    r = traj.robot
+    driver, arm = simulated_bus(r, q0=traj.sample(0.0)[0], backend=PowerCubeBackend(r))
+    try:
+        res = run_on_bus(driver, r, lambda t: traj.sample(t)[:3], design_gains().kd, traj.duration + 0.5)
+    finally:
+        driver.close()
+        arm.close()
+    assert res.completed
+    assert abs(res.cycle_mean - 0.0164) < 2e-4  # the paper's cycle with six modules
+    bus = res.max_error(0.2)
+    direct = simulate(traj, "powercube").max_errors_after(0.2)[0]
+    assert np.all(bus < 0.02) and np.all(direct < 0.02)  # the paper's Fig. 4 bound
+    # within a factor of the direct run's error (bus timing and sensor models differ)
+    assert bus.max() < 3 * direct.max() + 1e-3
+
+
+def test_backend_follows_a_ramp_against_gravity() -> None:
+    r = cubearm.Robot.powercube6()
+    be = PowerCubeBackend(r)
+    q0 = np.radians([0, -60, -90, 0, -30, 0])
+    be.reset(0.0, q0)
+    cmds = [ModuleCommand("hold") for _ in range(6)]
+    cmds[1] = ModuleCommand("ramp", target=q0[1] + 0.3, velocity=0.5, acceleration=2.0)
+    for k in range(1, 2001):
+        q, qd, cur = be.step(k * 1e-3, cmds)
+    assert abs(q[1] - (q0[1] + 0.3)) < 2e-3  # reached the target within the servo's error
+    assert np.all(np.abs(q[[0, 2, 3, 4, 5]] - q0[[0, 2, 3, 4, 5]]) < 2e-3)  # the others held
+    assert cur.shape == (6,) and np.all(cur >= r.actuator("igap") - 1e-12)
+    with pytest.raises(CanError, match="current mode"):
+        be.step(2.1, [ModuleCommand("current", current=1.0)] * 6)
