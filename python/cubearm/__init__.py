@@ -22,6 +22,9 @@ from .errors import (
 )
 from .plan import Limits, Trajectory, plan
 from .robot import IkStatus, Robot, builtin_names, builtin_toml
+from .collision import Box, CollisionCheck, Contact, check_collisions, obb_intersect  # noqa: E402
+from .errors import CollisionError  # noqa: E402
+from .task_plan import Plan, TargetError, TrajectoryCollisionError, plan_task  # noqa: E402
 
 __all__ = [
     "__version__",
@@ -39,4 +42,14 @@ __all__ = [
     "IkError",
     "DynamicsError",
     "PlanningError",
+    "CollisionError",
+    "Box",
+    "Contact",
+    "CollisionCheck",
+    "check_collisions",
+    "obb_intersect",
+    "plan_task",
+    "Plan",
+    "TargetError",
+    "TrajectoryCollisionError",
 ]

@@ -9,13 +9,16 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass
-from typing import Any, Sequence
+from typing import TYPE_CHECKING, Any, Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _native
 from .errors import InputError, ModelError
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .collision import CollisionModel, CollisionPairs, Contact, EnvLike, RobotBoxes
 
 Array = NDArray[np.float64]
 
@@ -288,6 +291,35 @@ class Robot:
     def forward_dynamics(self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> Array:
         """Joint accelerations (rad/s^2) produced by torques tau (N m) at q, qd."""
         return _native.forward_dynamics(self._r, _f64("q", q), _f64("qd", qd), _f64("tau", tau))
+
+    # -- collision ------------------------------------------------------------------------------
+    def collision_model(self, **options: Any) -> "CollisionModel":
+        """The collision model of this robot's boxes: the default one (cached) without
+        ``options``, else a new one (see :class:`cubearm.collision.CollisionModel`)."""
+        from .collision import CollisionModel, default_model
+
+        return CollisionModel(self, **options) if options else default_model(self)
+
+    def collides(self, q: ArrayLike, env: "EnvLike" = None, margin: float = 0.0) -> "bool | NDArray[np.bool_]":
+        """Whether the arm at ``q`` (rad, (6,) or (n, 6)) comes closer than ``margin`` (m) to
+        itself or to the environment boxes ``env`` (:class:`cubearm.Box` or a list of them):
+        a bool, or an (n,) bool array for a batch (computed in Rust, on all cores)."""
+        return self.collision_model().collides(q, env, margin)
+
+    def collisions(self, q: ArrayLike, env: "EnvLike" = None, margin: float = 0.0) -> "list[Contact] | list[list[Contact]]":
+        """Which boxes collide at ``q``: a list of :class:`cubearm.collision.Contact`
+        (``a_body``, ``a_index``, ``b_body``, ``b_index``; bodies ``'base'``, ``'link1'`` ..
+        ``'link6'``, ``'env'``), or one such list per row of an (n, 6) batch."""
+        return self.collision_model().collisions(q, env, margin)
+
+    def boxes(self, q: ArrayLike) -> "RobotBoxes":
+        """Every collision box in the base frame at ``q``: body, index, centre (m), rotation
+        (columns are the box axes) and full size (m); see :class:`cubearm.collision.RobotBoxes`."""
+        return self.collision_model().boxes(q)
+
+    def collision_pairs(self) -> "CollisionPairs":
+        """The box pairs every check tests, and the skipped ones with their reason."""
+        return self.collision_model().pairs()
 
 
 def builtin_names() -> list[str]:

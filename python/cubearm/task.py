@@ -1,7 +1,16 @@
 """Task files: what the arm should do, in TOML, every key checked.
 
-A task names the robot, the planner settings and the motion: joint via-points in degrees
-(``[[via]] q_deg = [...]``). Angles are degrees in the file and radians in code.
+A task names the robot, the planner settings and the motion, given one of two ways:
+
+* joint via-points in degrees (``[[via]] q_deg = [...]``), or
+* a start configuration (``[start] q_deg``) and a sequence of Cartesian target frames of the
+  flange (``[[target]]``: ``position`` in m, orientation as ``rpy_deg`` (roll, pitch, yaw, deg,
+  ``Rz Ry Rx``) or ``quaternion = [w, x, y, z]``, optional ``q_hint_deg``), which
+  :func:`cubearm.plan_task` turns into joint via-points (the paper's section III).
+
+Either kind may list environment boxes (``[[environment.box]]``: ``center`` and ``size`` in m,
+``rpy_deg``) and a ``[collision]`` table (``margin`` in m). Angles are degrees in the file and
+radians in code.
 
 Example::
 
@@ -18,6 +27,33 @@ Example::
 
     [[via]]
     q_deg = [0, -60, -90, 0, -30, 0]
+
+A Cartesian task::
+
+    [task]
+    name = "pick and place"
+    distance = "joint"              # IK choice: nearest in joint space; "weighted": each joint
+                                    # weighted by 1 / its max speed
+    return_to_start = true          # end at the start configuration
+
+    [start]
+    q_deg = [0, -60, -90, 0, -30, 0]
+
+    [collision]
+    margin = 0.005                  # m, for the via-points and along the trajectory
+    check = "error"                 # "error" (default), "warn" or "off"
+
+    [[target]]
+    name = "pick"
+    position = [0.45, 0.2, -0.05]   # m, flange origin in the base frame
+    rpy_deg = [180, 0, 0]           # or quaternion = [w, x, y, z]
+    # q_hint_deg = [...]            # choose the solution nearest this instead of the previous one
+
+    [[environment.box]]
+    name = "table"
+    center = [0.55, 0.0, -0.22]     # m
+    size = [0.5, 1.2, 0.04]         # m, full edge lengths
+    rpy_deg = [0, 0, 0]
 """
 
 from __future__ import annotations
@@ -30,7 +66,9 @@ from typing import Any
 
 import numpy as np
 
-from .errors import CubearmError
+from .collision import Box
+from .errors import CubearmError, InputError
+from .pose import rpy_to_matrix
 from .robot import Robot, builtin_names
 
 
@@ -39,14 +77,50 @@ class TaskError(CubearmError):
 
 
 @dataclass
+class Target:
+    """One Cartesian target: the flange pose ``T`` (4, 4) in the base frame (m), an optional
+    joint hint (rad) and a name for messages."""
+
+    name: str
+    T: np.ndarray
+    q_hint: np.ndarray | None = None
+
+
+@dataclass
 class Task:
-    """A parsed task: the robot, joint via-points (rad) and planner keyword arguments."""
+    """A parsed task: the robot, the motion and the settings.
+
+    Attributes:
+        via_points: joint via-points (m + 1, 6), rad, for a joint task; None for a Cartesian one.
+        start: the start configuration (6,), rad, of a Cartesian task (None for a joint task).
+        targets: the Cartesian targets, in order (empty for a joint task).
+        environment: environment boxes (each a :class:`cubearm.Box`), base frame.
+        margin: collision margin, m.
+        collision_check: ``"error"``, ``"warn"`` or ``"off"``: what a collision along the
+            trajectory does (default ``"error"``, and ``"warn"`` for a joint task without a
+            ``[collision]`` table or environment, as before collision checking existed).
+        distance: IK choice metric, ``"joint"`` or ``"weighted"`` (by 1 / max joint speed).
+        return_to_start: whether a Cartesian task ends at its start configuration.
+        planner: keyword arguments of :func:`cubearm.plan`.
+    """
 
     name: str
     robot: Robot
-    via_points: np.ndarray
+    via_points: np.ndarray | None
     planner: dict[str, Any] = field(default_factory=dict)
     origin: str = "<string>"
+    start: np.ndarray | None = None
+    targets: list[Target] = field(default_factory=list)
+    environment: list[Box] = field(default_factory=list)
+    margin: float = 0.005
+    collision_check: str = "error"
+    distance: str = "joint"
+    return_to_start: bool = False
+
+    @property
+    def is_cartesian(self) -> bool:
+        """Whether the motion is given as Cartesian targets."""
+        return bool(self.targets)
 
 
 _PLANNER_KEYS = {"kT", "kJ", "current_limit", "current_mode", "solver", "abs_torque",
@@ -70,15 +144,17 @@ def parse_task(text: str, origin: str = "<string>", base: Path | None = None) ->
         d = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         raise TaskError(f"{origin}: (syntax): {e}") from None
-    unknown = set(d) - {"task", "planner", "via"}
+    top = ("task", "planner", "via", "start", "target", "environment", "collision")
+    unknown = set(d) - set(top)
     if unknown:
-        raise TaskError(f"{origin}: {sorted(unknown)[0]}: unknown key; known: task, planner, via")
+        raise TaskError(f"{origin}: {sorted(unknown)[0]}: unknown key; known: {', '.join(top)}")
     head = d.get("task", {})
     if not isinstance(head, dict):
         raise TaskError(f"{origin}: task: expected a table")
+    head_keys = ("name", "robot", "distance", "return_to_start")
     for k in head:
-        if k not in ("name", "robot"):
-            raise TaskError(f"{origin}: task.{k}: unknown key; known: name, robot")
+        if k not in head_keys:
+            raise TaskError(f"{origin}: task.{k}: unknown key; known: {', '.join(head_keys)}")
     name = str(head.get("name", Path(origin).stem))
     robot_ref = str(head.get("robot", "powercube6"))
     if robot_ref in builtin_names():
@@ -115,9 +191,29 @@ def parse_task(text: str, origin: str = "<string>", base: Path | None = None) ->
             limits[k.rsplit("_deg", 1)[0]] = np.radians(_numbers(origin, f"planner.{k}", v, 6))
     if limits:
         planner["limits"] = limits
+    distance = head.get("distance", "joint")
+    if distance not in ("joint", "weighted"):
+        raise TaskError(f"{origin}: task.distance: expected \"joint\" or \"weighted\", got {distance!r}")
+    back = head.get("return_to_start", False)
+    if not isinstance(back, bool):
+        raise TaskError(f"{origin}: task.return_to_start: expected true or false")
+    env = _environment(origin, d.get("environment"))
+    margin, check = _collision(origin, d.get("collision"))
+    if check is None:
+        check = "error" if ("collision" in d or env or "target" in d) else "warn"
+    common = dict(name=name, robot=robot, planner=planner, origin=origin, environment=env, margin=margin,
+                  collision_check=check, distance=distance, return_to_start=back)
+    if "target" in d or "start" in d:
+        if "via" in d:
+            raise TaskError(f"{origin}: via: give joint via-points or [start] with [[target]] frames, not both")
+        start, targets = _cartesian(origin, d)
+        return Task(via_points=None, start=start, targets=targets, **common)  # type: ignore[arg-type]
+    if back:
+        raise TaskError(f"{origin}: task.return_to_start: only for Cartesian tasks ([start] and [[target]])")
     vias = d.get("via", [])
     if not isinstance(vias, list) or not vias:
-        raise TaskError(f"{origin}: via: give the motion as [[via]] tables with q_deg = [6 angles]")
+        raise TaskError(f"{origin}: via: give the motion as [[via]] tables with q_deg = [6 angles], "
+                        "or as [start] q_deg = [6 angles] and [[target]] frames")
     rows = []
     for i, v in enumerate(vias):
         if not isinstance(v, dict):
@@ -128,7 +224,110 @@ def parse_task(text: str, origin: str = "<string>", base: Path | None = None) ->
         if "q_deg" not in v:
             raise TaskError(f"{origin}: via {i + 1}.q_deg: missing")
         rows.append(np.radians(_numbers(origin, f"via {i + 1}.q_deg", v["q_deg"], 6)))
-    return Task(name=name, robot=robot, via_points=np.array(rows), planner=planner, origin=origin)
+    return Task(via_points=np.array(rows), **common)  # type: ignore[arg-type]
+
+
+def _number(origin: str, key: str, v: Any) -> float:
+    if not isinstance(v, (int, float)) or isinstance(v, bool) or not np.isfinite(v):
+        raise TaskError(f"{origin}: {key}: expected a finite number")
+    return float(v)
+
+
+def _keys(origin: str, where: str, v: Any, known: tuple[str, ...]) -> dict[str, Any]:
+    if not isinstance(v, dict):
+        raise TaskError(f"{origin}: {where}: expected a table")
+    for k in v:
+        if k not in known:
+            raise TaskError(f"{origin}: {where}.{k}: unknown key; known: {', '.join(known)}")
+    return v
+
+
+def _collision(origin: str, c: Any) -> tuple[float, str | None]:
+    if c is None:
+        return 0.005, None
+    c = _keys(origin, "collision", c, ("margin", "check"))
+    margin = _number(origin, "collision.margin", c.get("margin", 0.005))
+    if margin <= 0:
+        raise TaskError(f"{origin}: collision.margin: must be > 0 m, got {margin}")
+    check = c.get("check", "error")
+    if check not in ("error", "warn", "off"):
+        raise TaskError(f"{origin}: collision.check: expected \"error\", \"warn\" or \"off\", got {check!r}")
+    return margin, check
+
+
+def _environment(origin: str, e: Any) -> list[Box]:
+    if e is None:
+        return []
+    e = _keys(origin, "environment", e, ("box",))
+    boxes = e.get("box", [])
+    if not isinstance(boxes, list):
+        raise TaskError(f"{origin}: environment.box: give boxes as [[environment.box]] tables")
+    out = []
+    for i, b in enumerate(boxes):
+        where = f"environment.box {i + 1}"
+        b = _keys(origin, where, b, ("name", "center", "size", "rpy_deg"))
+        for k in ("center", "size"):
+            if k not in b:
+                raise TaskError(f"{origin}: {where}.{k}: missing")
+        c = _numbers(origin, f"{where}.center", b["center"], 3)
+        sz = _numbers(origin, f"{where}.size", b["size"], 3)
+        if np.any(sz <= 0):
+            raise TaskError(f"{origin}: {where}.size: every size must be > 0 m, got {sz.tolist()}")
+        rpy = np.radians(_numbers(origin, f"{where}.rpy_deg", b.get("rpy_deg", [0, 0, 0]), 3))
+        try:
+            out.append(Box(c, sz, rpy, name=str(b.get("name", f"box {i + 1}"))))
+        except InputError as err:
+            raise TaskError(f"{origin}: {where}: {err}") from None
+    return out
+
+
+def quaternion_to_matrix(q: Any) -> np.ndarray:
+    """Rotation of a unit quaternion ``[w, x, y, z]`` (normalised first)."""
+    w, x, y, z = np.asarray(q, dtype=np.float64) / np.linalg.norm(q)
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+    ])
+
+
+def _cartesian(origin: str, d: dict[str, Any]) -> tuple[np.ndarray, list[Target]]:
+    if "start" not in d:
+        raise TaskError(f"{origin}: start: a Cartesian task needs [start] q_deg = [6 angles]")
+    st = _keys(origin, "start", d["start"], ("q_deg",))
+    if "q_deg" not in st:
+        raise TaskError(f"{origin}: start.q_deg: missing")
+    start = np.radians(_numbers(origin, "start.q_deg", st["q_deg"], 6))
+    ts = d.get("target", [])
+    if not isinstance(ts, list) or not ts:
+        raise TaskError(f"{origin}: target: give the targets as [[target]] tables (position, rpy_deg or quaternion)")
+    targets = []
+    for i, t in enumerate(ts):
+        where = f"target {i + 1}"
+        t = _keys(origin, where, t, ("name", "position", "rpy_deg", "quaternion", "q_hint_deg"))
+        name = str(t.get("name", where))
+        if "position" not in t:
+            raise TaskError(f"{origin}: {where}.position: missing (m)")
+        pos = _numbers(origin, f"{where}.position", t["position"], 3)
+        if ("rpy_deg" in t) == ("quaternion" in t):
+            raise TaskError(f"{origin}: {where}: give the orientation as rpy_deg = [roll, pitch, yaw] "
+                            "or quaternion = [w, x, y, z] (exactly one)")
+        if "rpy_deg" in t:
+            rot = rpy_to_matrix(*np.radians(_numbers(origin, f"{where}.rpy_deg", t["rpy_deg"], 3)))
+        else:
+            qu = _numbers(origin, f"{where}.quaternion", t["quaternion"], 4)
+            norm = float(np.linalg.norm(qu))
+            if not 0.99 < norm < 1.01:
+                raise TaskError(f"{origin}: {where}.quaternion: must be a unit quaternion [w, x, y, z], "
+                                f"got norm {norm:.6g}")
+            rot = quaternion_to_matrix(qu)
+        T = np.eye(4)
+        T[:3, :3], T[:3, 3] = rot, pos
+        hint = None
+        if "q_hint_deg" in t:
+            hint = np.radians(_numbers(origin, f"{where}.q_hint_deg", t["q_hint_deg"], 6))
+        targets.append(Target(name=name, T=T, q_hint=hint))
+    return start, targets
 
 
 def load_task(path: str | os.PathLike[str]) -> Task:

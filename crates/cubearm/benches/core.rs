@@ -1,6 +1,8 @@
 //! Criterion benches of the hot paths: `cargo bench -p cubearm`.
 use criterion::{criterion_group, criterion_main, Criterion};
+use cubearm::collision::{CollisionModel, CollisionOptions, Obb};
 use cubearm::{dynamics, ik, kinematics, Robot};
+use nalgebra::Vector3;
 use std::hint::black_box;
 
 fn benches(c: &mut Criterion) {
@@ -25,6 +27,32 @@ fn benches(c: &mut Criterion) {
     });
     c.bench_function("forward_dynamics", |b| {
         b.iter(|| dynamics::forward_dynamics(&r, black_box(&q), black_box(&qd), black_box(&qdd)))
+    });
+    // the full check of one collision-free configuration: every tested pair of the paper's arm
+    // (25 boxes) and the 3 environment boxes of examples/pick_place.toml, 5 mm margin; the arm
+    // is above the pick table, so the environment tests are not culled away
+    let model = CollisionModel::new(&r, CollisionOptions::default()).unwrap();
+    let mut data = model.data();
+    let q_free = [0.0f64, -70.0, -195.0, 0.0, 55.0, 165.0].map(f64::to_radians);
+    let rz = |deg: f64| nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), deg.to_radians());
+    let env = [
+        Obb::axis_aligned(
+            Vector3::new(0.55, 0.0, -0.27),
+            Vector3::new(0.25, 0.5, 0.02),
+        ),
+        Obb::axis_aligned(
+            Vector3::new(0.55, 0.22, -0.17),
+            Vector3::new(0.15, 0.01, 0.08),
+        ),
+        Obb::new(
+            Vector3::new(-0.45, 0.35, -0.22),
+            *rz(-30.0).matrix(),
+            Vector3::new(0.2, 0.2, 0.02),
+        ),
+    ];
+    assert!(!model.check(&mut data, &q_free, &env, 0.005));
+    c.bench_function("collision_check", |b| {
+        b.iter(|| model.check(&mut data, black_box(&q_free), black_box(&env), 0.005))
     });
 }
 
