@@ -407,10 +407,6 @@ def test_stuck_case_start_is_feasible_and_dense_mode_solves_it() -> None:
     assert t.objective < f0 and t.check(1000.0)["current"] <= 1 + TOL
 
 
-@pytest.mark.xfail(strict=True, reason="plan() raises PlanningError 'no feasible trajectory found (slsqp: Iteration "
-                   "limit reached); most violated: current limit, interval 3 (by 12.2% of the limit)' although h0 "
-                   "meets every limit: SLSQP cycles on the candidate-mode current rows (t*_i switching) and plan() "
-                   "discards the feasible start; trust-constr also fails (6000 iterations); current_mode='dense' works")
 def test_plan_from_a_feasible_start_returns_a_trajectory() -> None:
     t = cubearm.plan(R, STUCK_VIA, h0=STUCK_H0)
     assert t.check(1000.0)["current"] <= 1 + TOL
@@ -462,6 +458,8 @@ def test_candidate_method_against_the_dense_maximum() -> None:
             t = cubearm.plan(R, via)
         except PlanningError:
             continue
+        if t.stats["current_mode"] != "candidates":
+            continue  # solved by the dense fallback: not a candidate-method optimum
         h = h_before_repair(t)
         p = problem(via)
         p.evaluate(h.tolist())
@@ -537,7 +535,7 @@ def test_bad_settings() -> None:
     for v in (0.0, -3.0, np.nan, np.inf):
         raises(InputError, rf"current_limit must be finite and > 0 A \(or None\), got {v}", current_limit=v)
     raises(InputError, r"solver must be 'slsqp' or 'trust-constr', got 'ipopt'", solver="ipopt")
-    raises(InputError, r"current_mode must be 'candidates' or 'dense', got \"exact\"", current_mode="exact")
+    raises(InputError, r"current_mode must be 'candidates' or 'dense', got 'exact'", current_mode="exact")
     raises(InputError, r"kT must be finite and >= 0, got -1\.0", kT=-1.0)
     raises(InputError, r"kJ must be finite and >= 0, got nan", kJ=np.nan)
     raises(InputError, r"kT and kJ cannot both be 0", kT=0.0, kJ=0.0)
@@ -547,15 +545,11 @@ def test_bad_settings() -> None:
     raises(PlanningError, r"holding via-point \d at rest already needs \d+\.\d\d A > 5 A", current_limit=5.0)
 
 
-@pytest.mark.xfail(strict=True, reason="plan.py passes dense_samples to the native PlanProblem unchecked; the "
-                   "core's option error maps to PlanningError ('planning: current dense samples must be >= 2, "
-                   "got 1'), not InputError")
 def test_dense_samples_below_two_is_an_input_error() -> None:
-    raises(InputError, r"dense samples must be >= 2", current_mode="dense", dense_samples=1)
+    raises(InputError, r"dense_samples must be an integer >= 2 \(samples per interval\), got 1",
+           current_mode="dense", dense_samples=1)
 
 
-@pytest.mark.xfail(strict=True, reason="plan.py _via: np.asarray(via_points, dtype=float64) lets NumPy's plain "
-                   "ValueError ('could not convert string to float') escape instead of an InputError")
 def test_non_numeric_via_points_are_an_input_error() -> None:
     raises(InputError, r"via_points", [["a"] * 6, ["b"] * 6])  # type: ignore[arg-type]
 

@@ -258,7 +258,8 @@ def test_wrong_type_in_file():
 
 def test_syntax_error():
     e = model_error(PC6.replace("d = 0.27", "d = = 0.27"))
-    assert e.key == "(syntax)" and "line 30" in str(e)
+    line = PC6.splitlines().index("d = 0.27") + 1
+    assert e.key == "(syntax)" and f"line {line}" in str(e)
 
 
 @pytest.mark.parametrize("lo, hi", [(10.0, 10.0), (20.0, -20.0)])

@@ -22,6 +22,7 @@ from typing import Any, Callable, Mapping
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import NonlinearConstraint, minimize
+from threadpoolctl import threadpool_limits
 
 from . import _native
 from ._io import write_atomic
@@ -215,7 +216,10 @@ class Trajectory:
 
 
 def _via(robot: Robot, via_points: ArrayLike) -> Array:
-    v = np.asarray(via_points, dtype=np.float64)
+    try:
+        v = np.asarray(via_points, dtype=np.float64)
+    except (TypeError, ValueError) as e:
+        raise InputError(f"via_points: expected an (m + 1, 6) array of numbers (rad), got {type(via_points).__name__} ({e})") from None
     if v.ndim != 2 or v.shape[1] != 6:
         raise InputError(f"via_points: expected shape (m + 1, 6), got {v.shape}")
     if v.shape[0] < 2:
@@ -284,6 +288,13 @@ class _Cached:
 
 
 def _solve(c: _Cached, h0: Array, solver: str, max_iter: int) -> tuple[Array, int, str, bool]:
+    # The QP subproblems are at most a few hundred rows by m + 2 columns: BLAS threads only add
+    # synchronisation (measured 10-100x slower with OpenBLAS's default threads on 2 loaded cores).
+    with threadpool_limits(limits=1, user_api="blas"):
+        return _solve_threads(c, h0, solver, max_iter)
+
+
+def _solve_threads(c: _Cached, h0: Array, solver: str, max_iter: int) -> tuple[Array, int, str, bool]:
     bounds = [(H_MIN, H_MAX)] * len(h0)
     if solver == "slsqp":
         r = minimize(c.f, h0, jac=c.grad, method="SLSQP", bounds=bounds,
@@ -350,6 +361,10 @@ def plan(
             raise InputError(f"{name} must be finite and >= 0, got {v}")
     if kT == 0 and kJ == 0:
         raise InputError("kT and kJ cannot both be 0")
+    if current_mode not in ("candidates", "dense"):
+        raise InputError(f"current_mode must be 'candidates' or 'dense', got {current_mode!r}")
+    if isinstance(dense_samples, bool) or not isinstance(dense_samples, (int, np.integer)) or dense_samples < 2:
+        raise InputError(f"dense_samples must be an integer >= 2 (samples per interval), got {dense_samples!r}")
     if current_limit is not None and not (np.isfinite(current_limit) and current_limit > 0):
         raise InputError(f"current_limit must be finite and > 0 A (or None), got {current_limit}")
     for k, q in enumerate(via):
@@ -368,9 +383,12 @@ def plan(
             raise PlanningError(
                 f"current limit: holding via-point {k} at rest already needs {hold[k]:.2f} A "
                 f"> {current_limit:g} A; no timing can meet the limit")
-    problem = _native.PlanProblem(robot._r, np.ascontiguousarray(via), lim.native(), current_limit,
-                                  float(kT), float(kJ), current_mode, int(dense_samples), bool(abs_torque))
-    layout = dict(problem.layout())
+    def setup(mode: str) -> tuple[Any, dict[str, tuple[int, int]]]:
+        p = _native.PlanProblem(robot._r, np.ascontiguousarray(via), lim.native(), current_limit,
+                                float(kT), float(kJ), mode, int(dense_samples), bool(abs_torque))
+        return p, dict(p.layout())
+
+    problem, layout = setup(current_mode)
     nh = problem.n_vars
     if h0 is None:
         h = _initial_h(via, lim)
@@ -379,13 +397,26 @@ def plan(
         if h.shape != (nh,) or not np.all(np.isfinite(h)) or np.any(h <= 0):
             raise InputError(f"h0: expected {nh} finite positive interval lengths, got {h.tolist()}")
     h = np.clip(h, H_MIN, H_MAX)
-    f0 = problem.evaluate(h.tolist())[0]
-    cache = _Cached(problem, max(abs(f0), 1e-9))
+
+    def attempt(p: Any) -> tuple[_Cached, Array, int, str, bool, Array]:
+        cache = _Cached(p, max(abs(p.evaluate(h.tolist())[0]), 1e-9))
+        x, nit, message, ok = _solve(cache, h, solver, max_iter)
+        x = np.clip(x, H_MIN, H_MAX)
+        return cache, x, nit, message, ok, cache.g(x)
+
     t_solve = time.perf_counter()
-    x, nit, message, ok = _solve(cache, h, solver, max_iter)
+    cache, x, nit, message, ok, g = attempt(problem)
+    used_mode = current_mode
+    if (not ok or g.min() < -1e-6) and current_mode == "candidates" and current_limit is not None:
+        # The paper's candidate rows jump when t*_i switches candidate, which can stall SQP; the
+        # dense rows are continuous and never weaker (every candidate is a point of the curve).
+        dense, dense_layout = setup("dense")
+        alt = attempt(dense)
+        if alt[4] and alt[5].min() >= -1e-6:
+            problem, layout = dense, dense_layout
+            cache, x, nit, message, ok, g = alt
+            used_mode = "dense (fallback from candidates)"
     t_solve = time.perf_counter() - t_solve
-    x = np.clip(x, H_MIN, H_MAX)
-    g = cache.g(x)
     worst = int(np.argmin(g))
     if not ok or g[worst] < -1e-6:
         what = _row_name(layout, worst, nh)
@@ -406,7 +437,7 @@ def plan(
         "solver": solver, "iterations": nit, "evaluations": cache.evals, "message": message,
         "wall_time_s": time.perf_counter() - t_start, "solve_time_s": t_solve, "check_time_s": t_check,
         "repair_scale": scale, "objective_before_repair": float(cache(x)[0]),
-        "current_mode": current_mode, "t_star": [t for t, _, _ in problem.t_star()] if current_limit else [],
+        "current_mode": used_mode, "t_star": [t for t, _, _ in problem.t_star()] if current_limit else [],
     }
     return traj
 

@@ -72,12 +72,10 @@ class Run:
             cols += [f"{name}{j + 1}" for j in range(6)]
             data.append(a)
         n = self.t.shape[0]
-        cur = np.full((n, 2), np.nan)
-        k = min(n, len(self.current_measured))
-        if len(self.current_measured):
-            cur[:k, 0] = self.current_measured[:k]
-        if len(self.current_predicted):
-            cur[:k, 1] = self.current_predicted[:k]
+        cur = np.full((n, 2), np.nan)  # NaN where a plant measures no current (the ideal one)
+        for c, a in enumerate((self.current_measured, self.current_predicted)):
+            k = min(n, len(a))
+            cur[:k, c] = a[:k]
         cols += ["current_measured", "current_predicted"]
         m = np.column_stack(data + [cur])
         lines = [",".join(cols)] + [",".join(f"{v:.10g}" for v in row) for row in m]
