@@ -12,9 +12,11 @@ in the order given). Units: m and rad; every box is in the base frame.
 >>> robot = cubearm.Robot.powercube6()
 >>> robot.collides([0, 0, 0, 0, 0, 0])
 False
->>> table = cubearm.Box(center=[0.5, 0.0, 0.6], size=[0.4, 0.6, 0.04])
->>> [str(c) for c in robot.collisions([0, 0, 0, 0, 0, 0], env=[table], margin=0.0)][:1]
-[]
+>>> shelf = cubearm.Box(center=[0.5, 0.0, 0.6], size=[0.4, 0.6, 0.04])  # x from 0.3 m
+>>> [str(c) for c in robot.collisions([0, 0, 0, 0, 0, 0], env=shelf)]  # the forearm pipe
+['link4 box 1 / env box 0']
+>>> robot.collides([0, 0, 0, 0, 0, 0], env=cubearm.Box([0.6, 0.0, 0.6], [0.4, 0.6, 0.04]), margin=0.02)
+False
 """
 
 from __future__ import annotations
