@@ -175,9 +175,6 @@ def test_agrees_with_fcl_outside_the_sat_epsilon_band(cases) -> None:
         assert not bad.any(), (name, int(bad.sum()))
 
 
-@pytest.mark.xfail(strict=True, reason="core SAT_EPSILON = 1e-6 widens |R_ij| on all 15 axes (FCL's boxBox2 adds only "
-                   "DBL_EPSILON on the 9 edge axes), so pairs 1e-9 to ~1e-5 m apart are reported touching; "
-                   "reported to the lead")
 def test_agrees_with_fcl_apart_from_1e9_of_touching(cases) -> None:
     for name, c in cases.items():
         truth, ours = c[7], c[8]

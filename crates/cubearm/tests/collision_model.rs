@@ -190,8 +190,9 @@ fn checks_answer_as_testing_every_pair() {
 #[test]
 fn skipping_base_vs_environment_is_an_option() {
     let robot = common::robot();
+    // the table top 1 mm into the foot plate (whose bottom is at z = -0.5 m)
     let table = [Obb::axis_aligned(
-        Vector3::new(0.0, 0.0, -0.52),
+        Vector3::new(0.0, 0.0, -0.519),
         Vector3::new(1.0, 1.0, 0.02),
     )];
     let by_default = CollisionModel::new(&robot, CollisionOptions::default()).unwrap();

@@ -18,7 +18,7 @@ const COVER_CUTS: usize = 8;
 const SQRT3: f64 = 1.732_050_807_568_877_2;
 
 /// Unreachable pairs are tested once their clearance is within `sqrt(3) margin` plus this, m:
-/// covers [`super::SAT_EPSILON`]'s conservative widening (under 1e-6 m for boxes below 1 m).
+/// covers rounding in the bound and [`super::SAT_EPSILON`]'s (tiny) widening of edge-edge tests.
 const FALLBACK_SLACK: f64 = 1e-5;
 
 /// One robot box as the model keeps it.

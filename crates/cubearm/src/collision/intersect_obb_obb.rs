@@ -2,12 +2,13 @@
 
 use super::Obb;
 
-/// Added to every `|R_ij|` (cosines between the two boxes' axes) in [`intersect_obb_obb`], as FCL
-/// does: when two edges are (nearly) parallel their cross product vanishes, both sides of that
-/// axis's test are rounding noise, and this term keeps the noise from reporting a false
-/// separation. It makes the test conservative by at most `1e-6 * (sum of the half extents)`,
-/// i.e. under a micrometre for boxes below a metre.
-pub const SAT_EPSILON: f64 = 1e-6;
+/// Added to `|R_ij|` (cosines between the two boxes' axes) in the 9 edge-edge axis tests of
+/// [`intersect_obb_obb`], as FCL's `boxBox2` does: when two edges are (nearly) parallel their
+/// cross product vanishes, both sides of that axis's test are rounding noise, and this term keeps
+/// the noise from reporting a false separation. The 6 face-normal tests use the exact `|R_ij|`
+/// (a face axis is never degenerate), so face and vertex contacts are exact to rounding; an
+/// earlier 1e-6 on every axis reported pairs up to 1e-5 m apart as touching, edge to edge.
+pub const SAT_EPSILON: f64 = 1e-15;
 
 /// Whether two oriented boxes come closer than `margin`: the separating axis test with the 15
 /// candidate axes (3 face normals of each box and the 9 cross products of their edges,
@@ -63,6 +64,7 @@ pub fn intersect_obb_obb(a: &Obb, b: &Obb, margin: f64) -> bool {
     let d = b.center - a.center;
     let mut r = [[0.0f64; 3]; 3];
     let mut abs_r = [[0.0f64; 3]; 3];
+    let mut abs_re = [[0.0f64; 3]; 3]; // abs_r + SAT_EPSILON, for the edge-edge axes
     let mut t = [0.0f64; 3];
     // `x > y` is false for NaN: NaN never proves a separation.
     macro_rules! separated {
@@ -79,7 +81,8 @@ pub fn intersect_obb_obb(a: &Obb, b: &Obb, margin: f64) -> bool {
         for j in 0..3 {
             let v = ax * rb_m[(0, j)] + ay * rb_m[(1, j)] + az * rb_m[(2, j)];
             r[i][j] = v;
-            abs_r[i][j] = v.abs() + SAT_EPSILON;
+            abs_r[i][j] = v.abs();
+            abs_re[i][j] = v.abs() + SAT_EPSILON;
         }
         let rb = eb[0] * abs_r[i][0] + eb[1] * abs_r[i][1] + eb[2] * abs_r[i][2];
         separated!(t[i].abs(), ea[i] + rb);
@@ -95,8 +98,8 @@ pub fn intersect_obb_obb(a: &Obb, b: &Obb, margin: f64) -> bool {
         let (i1, i2) = ((i + 1) % 3, (i + 2) % 3);
         for j in 0..3 {
             let (j1, j2) = ((j + 1) % 3, (j + 2) % 3);
-            let ra = ea[i1] * abs_r[i2][j] + ea[i2] * abs_r[i1][j];
-            let rb = eb[j1] * abs_r[i][j2] + eb[j2] * abs_r[i][j1];
+            let ra = ea[i1] * abs_re[i2][j] + ea[i2] * abs_re[i1][j];
+            let rb = eb[j1] * abs_re[i][j2] + eb[j2] * abs_re[i][j1];
             let tl = t[i2] * r[i1][j] - t[i1] * r[i2][j];
             separated!(tl.abs(), ra + rb);
         }
