@@ -108,12 +108,22 @@ def test_demo_writes_the_report(tmp_path: Path) -> None:
     assert "powercube6" in report
     # the paper's controller numbers, from the design the demo ran
     assert "Kd = [69.149, 16.153]" in report
-    for f in ("fig2.png", "fig3.png", "fig4.png", "fig5.png", "report.html", "trajectory.json", "run_powercube.csv"):
+    for f in ("fig1.png", "fig2.png", "fig3.png", "fig4.png", "fig5.png", "report.html", "trajectory.json",
+              "run_powercube.csv"):
         assert (out / f).stat().st_size > 0, f
     html = (out / "report.html").read_text()
-    assert html.count("data:image/png;base64,") == 4
+    assert html.count("data:image/png;base64,") == 5
+    assert "Collision check along the trajectory" in report and "Passed:" in report
     # the tracking figures the report states are the paper's bounds
     import re
     pos = re.search(r"\| max abs position error \(rad\) \| (.*) \| < 0.02 \|", report)
     assert pos is not None
     assert max(float(v) for v in pos.group(1).split(" | ")) < 0.02
+
+
+def test_packaged_demo_task_is_the_example() -> None:
+    from importlib.resources import files
+
+    packaged = files("cubearm").joinpath("tasks/pick_place.toml").read_text(encoding="utf-8")
+    example = (Path(__file__).resolve().parents[1] / "examples" / "pick_place.toml").read_text(encoding="utf-8")
+    assert packaged == example

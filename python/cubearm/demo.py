@@ -1,7 +1,9 @@
 """``cubearm demo``: the paper's arm and task, end to end, with a report in ``out/``.
 
-Cartesian targets -> closed-form IK (nearest valid solution) -> time-jerk optimal plan (kT = 10,
-kJ = 1, 25 A) -> dense check of every limit -> controller design (T = 16.4 ms, poles -8, -10)
+The pick-and-place task (package data ``tasks/pick_place.toml``, also ``examples/``): Cartesian
+targets -> closed-form IK -> collision-free, nearest valid solutions -> time-jerk optimal plan
+(kT = 10, kJ = 1, 25 A) -> collision check along the trajectory -> dense check of every limit
+-> controller design (T = 16.4 ms, poles -8, -10)
 -> tracking on the ideal plant from a -90 deg error (Fig. 3) and on the simulated PowerCube arm
 (Figs. 4, 5) -> report.md and report.html with Figures 2-5. Each stage prints its timing.
 """
@@ -18,15 +20,6 @@ from .robot import Robot
 
 T = TypeVar("T")
 
-# The paper's run uses targets close to the joint limits (section V-B). The demo's pick-and-place
-# cycle, given as the joint configurations its Cartesian targets are taken from (deg): start,
-# pick, place near the limits of joints 1, 2, 4, 5, 6, back to the start.
-DEMO_VIA_DEG = np.array([
-    [0.0, -60.0, -90.0, 0.0, -30.0, 0.0],
-    [150.0, -110.0, -150.0, 120.0, 90.0, 150.0],
-    [-150.0, -200.0, -40.0, -150.0, -100.0, -160.0],
-    [0.0, -60.0, -90.0, 0.0, -30.0, 0.0],
-])
 
 
 def _step(name: str, f: Callable[[], T], timings: list[tuple[str, float]]) -> T:
@@ -39,7 +32,7 @@ def _step(name: str, f: Callable[[], T], timings: list[tuple[str, float]]) -> T:
 
 
 def _fmt(a: Any, p: int = 4) -> str:
-    return np.array2string(np.asarray(a, dtype=float), precision=p, separator=", ")
+    return np.array2string(np.asarray(a, dtype=float) + 0.0, precision=p, separator=", ", suppress_small=True)
 
 
 def run_demo(out: Path, robot_name: str = "powercube6") -> int:
@@ -52,21 +45,22 @@ def run_demo(out: Path, robot_name: str = "powercube6") -> int:
     from .simulate import simulate
     from ._io import write_atomic
 
+    from importlib.resources import files
+
+    from .report.fig1 import fig1
+    from .task import parse_task
+    from .task_plan import plan_task
+
     timings: list[tuple[str, float]] = []
     t_all = time.perf_counter()
     print(f"cubearm demo -> {out}/")
     robot = _step(f"load the arm ({robot_name})", lambda: Robot.load(robot_name), timings)
-    poses = _step("Cartesian targets of the pick-and-place cycle", lambda: robot.fk(np.radians(DEMO_VIA_DEG)), timings)
-
-    def choose() -> np.ndarray:
-        chosen = [np.radians(DEMO_VIA_DEG[0])]
-        for t in poses[1:]:
-            chosen.append(robot.ik_nearest(t, chosen[-1]))
-        return np.array(chosen)
-
-    via = _step("IK: all solutions, nearest valid one per target", choose, timings)
-    counts = [len(robot.ik(t)) for t in poses]
-    traj = _step("plan: time-jerk optimal, kT = 10, kJ = 1, 25 A", lambda: plan(robot, via), timings)
+    text = files("cubearm").joinpath("tasks/pick_place.toml").read_text(encoding="utf-8")
+    task = _step("load the pick-and-place task (Cartesian targets)", lambda: parse_task(text, "pick_place.toml"), timings)
+    planned = _step("targets -> IK -> collision-free nearest -> plan -> collision check",
+                    lambda: plan_task(robot, task), timings)
+    traj, via = planned.trajectory, planned.via_points
+    poses = robot.fk(via)
     check = _step("dense check of every limit at 1 kHz", lambda: traj.check(1000.0), timings)
     gains = _step("controller: discrete pole placement", lambda: design_gains(PAPER_PERIOD, PAPER_POLES), timings)
     offset = np.zeros(6)
@@ -76,6 +70,7 @@ def run_demo(out: Path, robot_name: str = "powercube6") -> int:
     out.mkdir(parents=True, exist_ok=True)
 
     def figures() -> None:
+        fig1(robot, via[0], out / "fig1.png", env=planned.environment, title="The arm, its collision boxes and the cell")
         fig2(traj, out / "fig2.png")
         fig3(ideal, out / "fig3.png")
         fig4(pc, out / "fig4.png")
@@ -84,7 +79,7 @@ def run_demo(out: Path, robot_name: str = "powercube6") -> int:
         write_atomic(out / "trajectory.json", traj.to_json())
         pc.to_csv(str(out / "run_powercube.csv"))
 
-    _step("Figures 2-5, trajectory and run files", figures, timings)
+    _step("Figures 1-5, trajectory and run files", figures, timings)
 
     e_pos, e_vel = pc.max_errors_after(0.2)
     e2 = ideal.errors()[0][:, 1]
@@ -105,14 +100,20 @@ def run_demo(out: Path, robot_name: str = "powercube6") -> int:
         md.append(f"| {j + 1} | {np.degrees(row[0]):.0f} | {row[1]:.3f} | {row[2]:.3f} | {np.degrees(robot.q_min[j]):.0f} | "
                   f"{np.degrees(robot.q_max[j]):.0f} | {robot.modules[j]} | {np.degrees(lim.velocity[j]):.0f} | "
                   f"{np.degrees(lim.acceleration[j]):.0f} | {np.degrees(lim.jerk[j]):.0f} |")
-    md += ["", "## The task", "",
-           "A pick-and-place cycle with Cartesian targets near the joint limits (as the paper's run). "
-           "Each target goes through the closed-form IK; the valid solution nearest the previous via-point is kept.", "",
-           "| # | target position (m) | IK solutions within limits | chosen q (deg) |", "|---|---|---|---|"]
-    for k, (t, n, q) in enumerate(zip(poses, counts, via)):
-        md.append(f"| {k} | {_fmt(t[:3, 3], 3)} | {n} | {_fmt(np.degrees(q), 1)} |")
+    col = planned.collision
+    md += ["", "## The task (section III)", "",
+           f"**{task.name}**: Cartesian targets near the joint limits over a cell of {len(planned.environment)} "
+           "environment boxes. Each target goes through the closed-form IK; solutions within the limits and "
+           f"collision-free with a {1e3 * col.margin if col else 0:.0f} mm margin are kept, and the one nearest the "
+           "previous via-point is chosen (the paper's rule).", "",
+           "| target | position (m) | IK solutions within limits | collision-free | chosen q (deg) | distance (rad) |",
+           "|---|---|---|---|---|---|"]
+    for k, c in enumerate(planned.choices):
+        md.append(f"| {getattr(c.target, 'name', None) or k + 1} | {_fmt(robot.fk(c.q)[:3, 3], 3)} | {len(c.solutions)} | {int(np.sum(c.free))} | "
+                  f"{_fmt(np.degrees(c.q), 1)} | {c.distance:.3f} |")
     md += [
-        "", f"Largest pose error of the chosen solutions: {float(np.abs(robot.fk(via) - poses).max()):.2e}.", "",
+        "", f"Largest pose error of the via-points: {float(np.abs(robot.fk(via) - poses).max()):.2e}.", "",
+        "![Figure 1](fig1.png)", "",
         "## The planner (section III)", "",
         f"Duration **{traj.duration:.3f} s**, objective {traj.objective:.3f}; SLSQP {st['iterations']} iterations, "
         f"{st['evaluations']} evaluations, solve time {1e3 * st['solve_time_s']:.1f} ms; after the 1 kHz check the "
@@ -143,8 +144,15 @@ def run_demo(out: Path, robot_name: str = "powercube6") -> int:
            "![Figure 4](fig4.png)", "", "![Figure 5](fig5.png)", "",
            "## Timings", "", "| stage | ms |", "|---|---|"]
     md += [f"| {n} | {1e3 * dt:.1f} |" for n, dt in timings]
-    md += ["", "Not in this demo yet: the OBB collision check of the via-points and along the trajectory "
-           "(issue 4) and the run over the CAN bus against simulated modules (issue 6)."]
+    if col is not None:
+        md[md.index("## The controller (section IV)"):md.index("## The controller (section IV)")] = [
+            "## Collision check along the trajectory", "",
+            (f"Passed: {col.samples} configurations {1e3 * col.step:.2f} ms apart (the step at which no box point "
+             f"moves more than half the {1e3 * col.margin:.0f} mm margin between two checks), "
+             f"{len(robot.collision_pairs().tested)} robot box pairs (of which the rest are skipped with a proof or as adjacent) plus the environment." if col.ok else
+             f"**Collision** at t = {col.t:.3f} s: {col.pair}."), ""]
+    md += ["", "The same trajectory runs over the CAN bus against simulated modules with "
+           "`cubearm run out/trajectory.json --bus sim` (16.4 ms cycles, every frame logged)."]
     write_report(out, "\n".join(md) + "\n", "cubearm demo report")
     print(f"  wrote {out / 'report.md'} and {out / 'report.html'} ({time.perf_counter() - t_all:.1f} s in all)")
     return 0

@@ -165,6 +165,13 @@ class Trajectory:
             d["current"] = 0.0
         return d
 
+    def check_collisions(self, env: Any = None, margin: float = 0.005, v_max: ArrayLike | None = None) -> Any:
+        """The collision check along the whole trajectory (see :func:`cubearm.check_collisions`):
+        samples close enough that no box point moves more than ``margin / 2`` (m) between two."""
+        from .collision import check_collisions
+
+        return check_collisions(self, env, margin, v_max)
+
     # -- files ----------------------------------------------------------------------------------
     def to_csv(self, path: str, rate_hz: float = 100.0) -> None:
         """Writes time, q, qd, qdd, qddd of every joint and the predicted current, sampled at
