@@ -157,12 +157,16 @@ fn representations(raw: &[f64; DOF], lo: &[f64; DOF], hi: &[f64; DOF], out: &mut
     }
 }
 
+/// Whether two solutions are the same; distinct branches differ already in q1 (shoulder), q3
+/// (elbow) or q4 (wrist), so the early exit usually comes at the first or second joint.
+#[inline]
 fn same(a: &[f64; DOF], b: &[f64; DOF]) -> bool {
-    let mut d = 0.0f64;
     for j in 0..DOF {
-        d = d.max((a[j] - b[j]).abs());
+        if (a[j] - b[j]).abs() >= SAME {
+            return false;
+        }
     }
-    d < SAME
+    true
 }
 
 fn dedupe(out: &mut Vec<[f64; DOF]>) {

@@ -137,6 +137,7 @@ pub fn solve_branches(robot: &Robot, target: &Frame, q_ref: &[f64; DOF]) -> Bran
 
 /// Adds the one or two wrist solutions for the arm joints `q123` (rad), given
 /// `m = (R_03 RotX(alpha_3))^T R_06 = Rz(t4) RotX(alpha_4) Rz(t5) RotX(alpha_5) Rz(t6)`.
+#[inline]
 fn wrist(robot: &Robot, m: &Matrix3<f64>, q123: [f64; 3], q_ref: &[f64; DOF], out: &mut Branches) {
     let g = &robot.opw;
     let j = &robot.joints;
