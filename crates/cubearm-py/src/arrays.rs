@@ -3,7 +3,7 @@
 use crate::errors::input;
 use cubearm::DOF;
 use numpy::ndarray::{Array, ArrayD, IxDyn};
-use numpy::{IntoPyArray, PyArrayDyn, PyReadonlyArrayDyn};
+use numpy::{IntoPyArray, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
 
 fn shape_str(s: &[usize]) -> String {
@@ -16,6 +16,16 @@ fn shape_str(s: &[usize]) -> String {
                 .collect::<Vec<_>>()
                 .join(", ")
         ),
+    }
+}
+
+/// The array's elements in row-major order: the buffer itself when it is C-contiguous (the
+/// facade makes sure), else a copy. (Iterating a dynamic-dimension view element by element cost
+/// about 250 ns per row of six, more than the kinematics.)
+fn contiguous<'a>(a: &'a PyReadonlyArrayDyn<'_, f64>) -> std::borrow::Cow<'a, [f64]> {
+    match a.as_slice() {
+        Ok(s) => std::borrow::Cow::Borrowed(s),
+        Err(_) => std::borrow::Cow::Owned(a.as_array().iter().copied().collect()),
     }
 }
 
@@ -40,7 +50,7 @@ pub fn joint_rows(
             ))
         }
     };
-    let flat: Vec<f64> = v.iter().copied().collect();
+    let flat = contiguous(a);
     if let Some(i) = flat.iter().position(|x| !x.is_finite()) {
         let (row, col) = (i / DOF, i % DOF);
         let at = if batched {
@@ -109,7 +119,7 @@ pub fn poses(
             ))
         }
     };
-    let flat: Vec<f64> = v.iter().copied().collect();
+    let flat = contiguous(a);
     Ok((
         flat.chunks_exact(16)
             .map(nalgebra::Matrix4::from_row_slice)
@@ -149,14 +159,50 @@ pub fn map_rows<T: Send, F: Fn(usize) -> T + Sync + Send>(n: usize, f: F) -> Vec
     }
 }
 
-/// Flattens fixed-size rows.
-pub fn flat<const K: usize>(rows: Vec<[f64; K]>) -> Vec<f64> {
-    rows.into_iter().flatten().collect()
+/// A new float64 array of shape `(n, ...item)` (or `item`), filled row by row by `f(i, row)` in
+/// place, on all cores for long batches: no intermediate buffers between the core and NumPy.
+pub fn fill_rows<'py, F>(
+    py: Python<'py>,
+    n: usize,
+    item: &[usize],
+    batched: bool,
+    f: F,
+) -> Bound<'py, PyArrayDyn<f64>>
+where
+    F: Fn(usize, &mut [f64]) + Sync + Send,
+{
+    use rayon::prelude::*;
+    let mut shape: Vec<usize> = Vec::with_capacity(item.len() + 1);
+    if batched {
+        shape.push(n);
+    }
+    shape.extend_from_slice(item);
+    let k: usize = item.iter().product();
+    let arr = PyArrayDyn::<f64>::zeros(py, IxDyn(&shape), false);
+    // SAFETY: the array was just created here, is C-contiguous and not yet shared with Python
+    // code, so nothing else reads or writes it while it is filled (the GIL is released then).
+    let out: &mut [f64] = unsafe { arr.as_slice_mut().expect("a new array is contiguous") };
+    py.detach(|| {
+        if n >= PARALLEL_MIN {
+            out.par_chunks_mut(k)
+                .with_min_len(64)
+                .enumerate()
+                .for_each(|(i, row)| f(i, row));
+        } else {
+            out.chunks_mut(k).enumerate().for_each(|(i, row)| f(i, row));
+        }
+    });
+    arr
 }
 
-/// A nalgebra matrix as a row-major array.
-pub fn row_major<const R: usize, const C: usize, const K: usize>(
+/// Writes a nalgebra matrix row-major into `out`.
+pub fn write_matrix<const R: usize, const C: usize>(
     m: &nalgebra::SMatrix<f64, R, C>,
-) -> [f64; K] {
-    std::array::from_fn(|k| m[(k / C, k % C)])
+    out: &mut [f64],
+) {
+    for i in 0..R {
+        for j in 0..C {
+            out[i * C + j] = m[(i, j)];
+        }
+    }
 }

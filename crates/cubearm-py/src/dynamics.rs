@@ -1,6 +1,6 @@
 //! Inverse dynamics, mass matrix and forward dynamics, single or batch.
 
-use crate::arrays::{flat, joint_rows, map_rows, output, row_major, same_rows};
+use crate::arrays::{fill_rows, joint_rows, map_rows, output, same_rows, write_matrix};
 use crate::errors::{guard, to_py};
 use crate::model::PyRobot;
 use cubearm::{dynamics as dy, DOF};
@@ -43,8 +43,9 @@ fn rnea<'py>(
     guard(py, || {
         let (a, b) = read(py, &[("q", &q), ("qd", &qd), ("qdd", &qdd)])?;
         let r = &robot.inner;
-        let out = py.detach(|| map_rows(a[0].len(), |i| dy::rnea(r, &a[0][i], &a[1][i], &a[2][i])));
-        Ok(vectors(py, out, b))
+        Ok(fill_rows(py, a[0].len(), &[DOF], b, |i, out| {
+            out.copy_from_slice(&dy::rnea(r, &a[0][i], &a[1][i], &a[2][i]))
+        }))
     })
 }
 
@@ -58,8 +59,9 @@ fn gravity<'py>(
     guard(py, || {
         let (a, b) = read(py, &[("q", &q)])?;
         let r = &robot.inner;
-        let out = py.detach(|| map_rows(a[0].len(), |i| dy::gravity(r, &a[0][i])));
-        Ok(vectors(py, out, b))
+        Ok(fill_rows(py, a[0].len(), &[DOF], b, |i, out| {
+            out.copy_from_slice(&dy::gravity(r, &a[0][i]))
+        }))
     })
 }
 
@@ -74,8 +76,9 @@ fn coriolis<'py>(
     guard(py, || {
         let (a, b) = read(py, &[("q", &q), ("qd", &qd)])?;
         let r = &robot.inner;
-        let out = py.detach(|| map_rows(a[0].len(), |i| dy::coriolis(r, &a[0][i], &a[1][i])));
-        Ok(vectors(py, out, b))
+        Ok(fill_rows(py, a[0].len(), &[DOF], b, |i, out| {
+            out.copy_from_slice(&dy::coriolis(r, &a[0][i], &a[1][i]))
+        }))
     })
 }
 
@@ -90,9 +93,9 @@ fn nonlinear_effects<'py>(
     guard(py, || {
         let (a, b) = read(py, &[("q", &q), ("qd", &qd)])?;
         let r = &robot.inner;
-        let out =
-            py.detach(|| map_rows(a[0].len(), |i| dy::nonlinear_effects(r, &a[0][i], &a[1][i])));
-        Ok(vectors(py, out, b))
+        Ok(fill_rows(py, a[0].len(), &[DOF], b, |i, out| {
+            out.copy_from_slice(&dy::nonlinear_effects(r, &a[0][i], &a[1][i]))
+        }))
     })
 }
 
@@ -106,12 +109,9 @@ fn mass_matrix<'py>(
     guard(py, || {
         let (a, b) = read(py, &[("q", &q)])?;
         let r = &robot.inner;
-        let data = py.detach(|| {
-            flat(map_rows(a[0].len(), |i| {
-                row_major::<6, 6, 36>(&dy::mass_matrix(r, &a[0][i]))
-            }))
-        });
-        Ok(output(py, data, a[0].len(), &[DOF, DOF], b))
+        Ok(fill_rows(py, a[0].len(), &[DOF, DOF], b, |i, out| {
+            write_matrix(&dy::mass_matrix(r, &a[0][i]), out)
+        }))
     })
 }
 

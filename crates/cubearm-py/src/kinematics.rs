@@ -1,6 +1,6 @@
 //! Forward kinematics and the Jacobian, single or batch.
 
-use crate::arrays::{flat, joint_rows, map_rows, output, row_major};
+use crate::arrays::{fill_rows, joint_rows, write_matrix};
 use crate::errors::guard;
 use crate::model::PyRobot;
 use cubearm::kinematics;
@@ -17,12 +17,9 @@ fn fk<'py>(
     guard(py, || {
         let (rows, batched) = joint_rows(py, "q", &q)?;
         let r = &robot.inner;
-        let data = py.detach(|| {
-            flat(map_rows(rows.len(), |i| {
-                row_major::<4, 4, 16>(&kinematics::fk(r, &rows[i]).to_matrix())
-            }))
-        });
-        Ok(output(py, data, rows.len(), &[4, 4], batched))
+        Ok(fill_rows(py, rows.len(), &[4, 4], batched, |i, out| {
+            write_matrix(&kinematics::fk(r, &rows[i]).to_matrix(), out)
+        }))
     })
 }
 
@@ -36,16 +33,11 @@ fn link_poses<'py>(
     guard(py, || {
         let (rows, batched) = joint_rows(py, "q", &q)?;
         let r = &robot.inner;
-        let data = py.detach(|| {
-            map_rows(rows.len(), |i| {
-                kinematics::link_poses(r, &rows[i])
-                    .iter()
-                    .flat_map(|f| row_major::<4, 4, 16>(&f.to_matrix()))
-                    .collect::<Vec<f64>>()
-            })
-            .concat()
-        });
-        Ok(output(py, data, rows.len(), &[6, 4, 4], batched))
+        Ok(fill_rows(py, rows.len(), &[6, 4, 4], batched, |i, out| {
+            for (k, f) in kinematics::link_poses(r, &rows[i]).iter().enumerate() {
+                write_matrix(&f.to_matrix(), &mut out[16 * k..16 * (k + 1)]);
+            }
+        }))
     })
 }
 
@@ -59,12 +51,9 @@ fn jacobian<'py>(
     guard(py, || {
         let (rows, batched) = joint_rows(py, "q", &q)?;
         let r = &robot.inner;
-        let data = py.detach(|| {
-            flat(map_rows(rows.len(), |i| {
-                row_major::<6, 6, 36>(&kinematics::jacobian(r, &rows[i]))
-            }))
-        });
-        Ok(output(py, data, rows.len(), &[6, 6], batched))
+        Ok(fill_rows(py, rows.len(), &[6, 6], batched, |i, out| {
+            write_matrix(&kinematics::jacobian(r, &rows[i]), out)
+        }))
     })
 }
 
