@@ -15,8 +15,14 @@ from cubearm.simulate import simulate
 
 @pytest.fixture(scope="module")
 def traj() -> cubearm.Trajectory:
-    r = cubearm.Robot.powercube6()
-    return cubearm.plan(r, np.radians([[0, -60, -90, 0, -30, 0], [60, -90, -70, 60, 40, 60], [0, -60, -90, 0, -30, 0]]))
+    """The demo's trajectory: the packaged pick-and-place task, planned as `cubearm demo` does."""
+    from importlib.resources import files
+
+    from cubearm.task import parse_task
+    from cubearm.task_plan import plan_task
+
+    text = files("cubearm").joinpath("tasks/pick_place.toml").read_text(encoding="utf-8")
+    return plan_task(cubearm.Robot.powercube6(), parse_task(text, "pick_place.toml")).trajectory
 
 
 def test_bus_run_on_the_rigid_body_arm_tracks_like_the_direct_simulation(traj: cubearm.Trajectory) -> None:

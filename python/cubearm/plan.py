@@ -22,7 +22,7 @@ from typing import Any, Callable, Mapping
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import NonlinearConstraint, minimize
-from threadpoolctl import threadpool_limits
+from threadpoolctl import ThreadpoolController
 
 from . import _native
 from ._io import write_atomic
@@ -294,10 +294,17 @@ class _Cached:
         return np.asarray(self(h)[3])
 
 
+_BLAS: ThreadpoolController | None = None
+
+
 def _solve(c: _Cached, h0: Array, solver: str, max_iter: int) -> tuple[Array, int, str, bool]:
     # The QP subproblems are at most a few hundred rows by m + 2 columns: BLAS threads only add
     # synchronisation (measured 10-100x slower with OpenBLAS's default threads on 2 loaded cores).
-    with threadpool_limits(limits=1, user_api="blas"):
+    # The controller is found once: looking the libraries up costs about 2 ms a call.
+    global _BLAS
+    if _BLAS is None:
+        _BLAS = ThreadpoolController()
+    with _BLAS.limit(limits=1, user_api="blas"):
         return _solve_threads(c, h0, solver, max_iter)
 
 
@@ -306,7 +313,7 @@ def _solve_threads(c: _Cached, h0: Array, solver: str, max_iter: int) -> tuple[A
     if solver == "slsqp":
         r = minimize(c.f, h0, jac=c.grad, method="SLSQP", bounds=bounds,
                      constraints=[{"type": "ineq", "fun": c.g, "jac": c.jac}],
-                     options={"maxiter": max_iter, "ftol": 1e-12})
+                     options={"maxiter": max_iter, "ftol": 1e-10})
         return np.asarray(r.x), int(r.nit), str(r.message), bool(r.success)
     if solver == "trust-constr":
         from scipy.optimize import Bounds
