@@ -313,7 +313,7 @@ def _solve_threads(c: _Cached, h0: Array, solver: str, max_iter: int) -> tuple[A
     if solver == "slsqp":
         r = minimize(c.f, h0, jac=c.grad, method="SLSQP", bounds=bounds,
                      constraints=[{"type": "ineq", "fun": c.g, "jac": c.jac}],
-                     options={"maxiter": max_iter, "ftol": 1e-10})
+                     options={"maxiter": max_iter, "ftol": 1e-12})
         return np.asarray(r.x), int(r.nit), str(r.message), bool(r.success)
     if solver == "trust-constr":
         from scipy.optimize import Bounds
