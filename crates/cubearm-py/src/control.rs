@@ -4,7 +4,9 @@ use crate::errors::{guard, input, to_py};
 use crate::model::PyRobot;
 use crate::spline::PySpline;
 use cubearm::control::{design_gains as core_design, run, RunOptions, Saturation};
-use cubearm::plant::{BusTiming, IdealPlant, Plant, PowerCubeConfig, PowerCubePlant};
+use cubearm::plant::{
+    module_current, BusTiming, IdealPlant, Plant, PowerCubeConfig, PowerCubePlant,
+};
 use cubearm::DOF;
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
@@ -201,10 +203,7 @@ impl PyPowerCubeArm {
             let (q, qd) = self.plant.advance(t).map_err(|e| to_py(py, e))?;
             let tau = self.plant.torque();
             let r = self.plant.robot();
-            let i = std::array::from_fn(|j| {
-                let a = &r.joints[j].actuator;
-                a.igap + a.kb * a.gear_ratio * qd[j].abs() + a.km * tau[j].abs() / a.gear_ratio
-            });
+            let i = std::array::from_fn(|j| module_current(&r.joints[j].actuator, qd[j], tau[j]));
             Ok((q, qd, i))
         })
     }

@@ -31,7 +31,7 @@ pub use encoder::{quantise, ENCODER_STEP};
 pub use ideal::IdealPlant;
 pub use inertia_range::joint_inertia_range;
 pub use integrator::Integrator;
-pub use motor_current::{current_limited_torque, motor_current};
+pub use motor_current::{current_limited_torque, module_current, motor_current};
 pub use powercube::PowerCubePlant;
 pub use powercube_config::{PowerCubeConfig, DYNAMICS_REFRESH, STEP};
 pub use ramp::{RampCommand, RampGenerator, RampLimits, MIN_ACCELERATION, MIN_VELOCITY, REACH};
@@ -90,13 +90,4 @@ pub(crate) fn check_joint(joint: usize) -> Result<()> {
     }
 }
 
-/// [`crate::Error::Input`] unless every value is finite; `what` names the argument.
-pub(crate) fn check_finite(what: &str, values: &[f64]) -> Result<()> {
-    match values.iter().position(|v| !v.is_finite()) {
-        None => Ok(()),
-        Some(i) => Err(crate::Error::Input(format!(
-            "{what}[{i}] must be finite, got {}",
-            values[i]
-        ))),
-    }
-}
+pub(crate) use crate::error::check_finite;

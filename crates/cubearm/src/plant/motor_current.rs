@@ -16,7 +16,7 @@ pub fn motor_current(robot: &Robot, qd: &[f64; DOF], tau: &[f64; DOF]) -> f64 {
 }
 
 /// One module's current, A, at joint velocity `qd` (rad/s) and joint torque `tau` (N m).
-fn module_current(a: &Actuator, qd: f64, tau: f64) -> f64 {
+pub fn module_current(a: &Actuator, qd: f64, tau: f64) -> f64 {
     a.igap + a.kb * a.gear_ratio * qd.abs() + a.km * tau.abs() / a.gear_ratio
 }
 
