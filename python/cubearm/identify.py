@@ -604,20 +604,9 @@ def cmd_identify(args: argparse.Namespace) -> int:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """``python -m cubearm.identify``: the ``cubearm identify`` command on its own."""
-    p = argparse.ArgumentParser(prog="cubearm identify", description="Identify the motor parameters Igap, KB, KM (paper V-A).")
-    add_arguments(p)
-    args = p.parse_args(argv)
-    try:
-        return cmd_identify(args)
-    except CubearmError as e:
-        print(f"cubearm: error: {e}", file=sys.stderr)
-        return 2
-    except OSError as e:
-        print(f"cubearm: error: {e}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print("cubearm: interrupted", file=sys.stderr)
-        return 130
+    from .cli import main as cli_main
+
+    return cli_main(["identify", *(sys.argv[1:] if argv is None else argv)])
 
 
 if __name__ == "__main__":

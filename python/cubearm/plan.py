@@ -14,6 +14,7 @@ recorded in :attr:`Trajectory.stats`. A limit that cannot be met raises :class:`
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import time
 from dataclasses import dataclass, field
@@ -107,6 +108,10 @@ class Trajectory:
     def __post_init__(self) -> None:
         self.h = np.asarray(self.h, dtype=np.float64)
         self._s = _native.Spline(np.ascontiguousarray(self.via_points, dtype=np.float64), self.h.tolist())
+
+    def retimed(self, h: ArrayLike, objective: float = float("nan")) -> "Trajectory":
+        """The same via-points, limits and settings with interval lengths ``h`` (s)."""
+        return dataclasses.replace(self, h=np.asarray(h, dtype=np.float64), objective=objective, stats={})
 
     # -- shape of the trajectory ----------------------------------------------------------------
     @property
@@ -444,9 +449,7 @@ def plan(
     scale = _repair(traj)
     t_check = time.perf_counter() - t_check
     if scale != 1.0:
-        traj = Trajectory(robot=robot, via_points=via, h=x * scale, limits=lim, current_limit=current_limit,
-                          kT=float(kT), kJ=float(kJ), abs_torque=abs_torque,
-                          objective=float(problem.evaluate((x * scale).tolist())[0]))
+        traj = traj.retimed(x * scale, float(problem.evaluate((x * scale).tolist())[0]))
     traj.stats = {
         "solver": solver, "iterations": nit, "evaluations": cache.evals, "message": message,
         "wall_time_s": time.perf_counter() - t_start, "solve_time_s": t_solve, "check_time_s": t_check,
@@ -510,9 +513,7 @@ def _repair(traj: Trajectory) -> float:
         scale = hi
     # confirm on the slowed trajectory's own 1 kHz samples; nudge for sampling differences
     for _ in range(20):
-        t = Trajectory(robot=traj.robot, via_points=traj.via_points, h=traj.h * scale, limits=traj.limits,
-                       current_limit=traj.current_limit, kT=traj.kT, kJ=traj.kJ, abs_torque=traj.abs_torque)
-        if max(_ratios(t)) <= 1 + CHECK_TOL:
+        if max(_ratios(traj.retimed(traj.h * scale))) <= 1 + CHECK_TOL:
             return float(scale)
         scale *= 1.0 + 1e-5
     raise PlanningError("the trajectory cannot be slowed down enough to meet the limits")

@@ -14,4 +14,5 @@ mod rnea;
 
 pub use crba::mass_matrix;
 pub use forward::forward_dynamics;
+pub(crate) use rnea::sign as rnea_sign;
 pub use rnea::{coriolis, gravity, nonlinear_effects, rnea, rnea_with};

@@ -79,7 +79,8 @@ pub fn rnea_with(
     tau
 }
 
-fn sign(x: f64) -> f64 {
+/// `sign(x)` with `sign(0) = 0` (Coulomb friction at rest; the planner's velocity kinks).
+pub(crate) fn sign(x: f64) -> f64 {
     if x > 0.0 {
         1.0
     } else if x < 0.0 {

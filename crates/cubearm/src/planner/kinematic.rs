@@ -6,16 +6,7 @@
 use super::Limits;
 use crate::spline::{Extremum, Place, Spline, SplineGradient};
 
-/// `sign(x)` with `sign(0) = 0`.
-pub(crate) fn sgn(x: f64) -> f64 {
-    if x > 0.0 {
-        1.0
-    } else if x < 0.0 {
-        -1.0
-    } else {
-        0.0
-    }
-}
+pub(crate) use crate::dynamics::rnea_sign as sgn;
 
 /// Adds `scale * d(value)/dh` of the derivative `order` of joint `j` at an extremum `e`:
 /// the partial at fixed offset plus `d^(order+1) Q/dt^(order+1) * ds/dh`, where `ds/dh = e_i`
