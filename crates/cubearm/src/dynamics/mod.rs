@@ -1,6 +1,7 @@
 //! Rigid-body dynamics (the paper's section II-C): `tau = M(q) qdd + C(q, qd) qd + F(qd) + G(q)`.
 //!
 //! * [`rnea`]: inverse dynamics by the recursive Newton-Euler algorithm (Craig's MDH recursion);
+//! * [`rnea_vjp`]: the gradient of a weighted torque sum `c . tau` by one adjoint sweep;
 //! * [`mass_matrix`]: the joint-space inertia matrix by the composite rigid body algorithm;
 //! * [`forward_dynamics`]: `qdd = M^-1 (tau - C qd - F - G)`.
 //!
@@ -11,8 +12,10 @@
 mod crba;
 mod forward;
 mod rnea;
+mod rnea_vjp;
 
 pub use crba::mass_matrix;
 pub use forward::forward_dynamics;
 pub(crate) use rnea::sign as rnea_sign;
 pub use rnea::{coriolis, gravity, nonlinear_effects, rnea, rnea_with};
+pub use rnea_vjp::{rnea_vjp, RneaVjp};

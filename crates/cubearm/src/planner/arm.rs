@@ -1,7 +1,7 @@
 //! The arm's rigid-body dynamics as the planner's inverse dynamics.
 
 use super::{InverseDynamics, TorquePartials};
-use crate::dynamics::{mass_matrix, rnea};
+use crate::dynamics::{mass_matrix, rnea, rnea_vjp};
 use crate::model::{Robot, DOF};
 
 fn arr(x: &[f64]) -> [f64; DOF] {
@@ -57,6 +57,22 @@ impl InverseDynamics for Robot {
                     d[r * DOF + c] = (tp[r] - tm[r]) / (2.0 * e);
                 }
             }
+        }
+    }
+
+    /// Exact, by the adjoint of the RNEA ([`rnea_vjp`]).
+    fn weighted_partials(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        c: &[f64],
+        _scratch: &mut TorquePartials,
+        beta: &mut [[f64; 3]],
+    ) {
+        let g = rnea_vjp(self, &arr(q), &arr(qd), &arr(qdd), &arr(c), true, true);
+        for (k, b) in beta.iter_mut().enumerate() {
+            *b = [g.d_q[k], g.d_qd[k], g.d_qdd[k]];
         }
     }
 }

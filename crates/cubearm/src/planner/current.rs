@@ -43,6 +43,7 @@ enum Motion {
 pub struct CurrentScratch {
     partials: TorquePartials,
     state: [Vec<f64>; 4],
+    torque: [Vec<f64>; 2],
     beta: Vec<[f64; 3]>,
     breaks: Vec<f64>,
     tmp: Vec<f64>,
@@ -56,6 +57,7 @@ impl CurrentScratch {
         Self {
             partials: TorquePartials::new(joints),
             state: [(); 4].map(|_| vec![0.0; joints]),
+            torque: [(); 2].map(|_| vec![0.0; joints]),
             beta: vec![[0.0; 3]; joints],
             breaks: Vec::with_capacity(2 * joints + 2),
             tmp: vec![0.0; intervals],
@@ -163,23 +165,17 @@ fn current_gradient<D: InverseDynamics + ?Sized>(
         qdd[j] = spline.value(i, j, s, 2);
         jerk[j] = spline.jerk(i, j);
     }
-    let p = &mut sc.partials;
-    dynamics.rnea_partials(q, qd, qdd, p);
-    let current = current_of(limits, qd, &p.tau, abs_torque);
-    // beta_k = (dI/dq_k, dI/dqd_k, dI/dqdd_k)
-    for (k, b) in sc.beta.iter_mut().enumerate() {
-        *b = [0.0, limits.joint(k).velocity_weight() * sgn(qd[k]), 0.0];
-    }
+    let [tau, weight] = &mut sc.torque;
+    dynamics.rnea(q, qd, qdd, tau);
+    let current = current_of(limits, qd, tau, abs_torque);
+    // beta_k = (dI/dq_k, dI/dqd_k, dI/dqdd_k): the torque term's weighted gradient, plus the
+    // velocity term's KB G sign(qd_k)
     for (r, l) in limits.joints().iter().enumerate() {
-        let c = l.torque_weight() * if abs_torque { sgn(p.tau[r]) } else { 1.0 };
-        if c == 0.0 {
-            continue;
-        }
-        for (k, b) in sc.beta.iter_mut().enumerate() {
-            b[0] += c * p.d_q[r * nj + k];
-            b[1] += c * p.d_qd[r * nj + k];
-            b[2] += c * p.d_qdd[r * nj + k];
-        }
+        weight[r] = l.torque_weight() * if abs_torque { sgn(tau[r]) } else { 1.0 };
+    }
+    dynamics.weighted_partials(q, qd, qdd, weight, &mut sc.partials, &mut sc.beta);
+    for (k, b) in sc.beta.iter_mut().enumerate() {
+        b[1] += limits.joint(k).velocity_weight() * sgn(qd[k]);
     }
     // partials at fixed s, and gamma = dI/ds along the spline
     let mut gamma = 0.0;

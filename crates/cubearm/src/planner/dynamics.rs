@@ -18,6 +18,32 @@ pub trait InverseDynamics {
     fn rnea_partials(&self, q: &[f64], qd: &[f64], qdd: &[f64], out: &mut TorquePartials) {
         central_differences(self, q, qd, qdd, out);
     }
+
+    /// The gradient of the weighted torque sum `c . tau` at one state, written into
+    /// `beta[k] = [d/dq_k, d/dqd_k, d/dqdd_k]`; `scratch` holds intermediate partials.
+    ///
+    /// The default contracts [`InverseDynamics::rnea_partials`] with `c`; override it with a
+    /// reverse-mode sweep where available (the arm does: about three RNEA calls).
+    fn weighted_partials(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        c: &[f64],
+        scratch: &mut TorquePartials,
+        beta: &mut [[f64; 3]],
+    ) {
+        self.rnea_partials(q, qd, qdd, scratch);
+        let nj = scratch.joints();
+        for (k, b) in beta.iter_mut().enumerate() {
+            *b = [0.0; 3];
+            for (r, cr) in c.iter().enumerate() {
+                b[0] += cr * scratch.d_q[r * nj + k];
+                b[1] += cr * scratch.d_qd[r * nj + k];
+                b[2] += cr * scratch.d_qdd[r * nj + k];
+            }
+        }
+    }
 }
 
 /// Torques and their Jacobians at one state; matrices row-major `J x J`,
