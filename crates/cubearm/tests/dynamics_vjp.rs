@@ -1,4 +1,5 @@
 //! The RNEA adjoint (`rnea_vjp`) against central differences of `rnea` and the CRBA mass matrix.
+#![allow(clippy::needless_range_loop)] // index loops read clearer for Jacobian entries
 use cubearm::dynamics::{mass_matrix, rnea, rnea_vjp, rnea_with};
 use cubearm::{model::Inertial, Robot};
 use nalgebra::{Matrix3, Vector3};
