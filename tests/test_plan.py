@@ -395,6 +395,27 @@ STUCK_VIA = np.array([
 STUCK_H0 = np.array([5.2072203026314945, 5.2072203026314945, 3.6765796754640685, 3.6765796754640685])
 
 
+def test_slowdown_current_matches_the_slowed_trajectory(example: Trajectory) -> None:
+    """The repair's closed form tau(c) = D/c^2 + Fv v/c + Fc + G, restricted to the samples that
+    can exceed the limit, against Robot.rnea on the trajectory actually slowed down by c: above
+    the limit the two maxima agree; where the direct maximum is within the limit, so is the
+    formula's (the pruned samples can only be below the limit)."""
+    from cubearm.plan import _current_after_slowdown
+
+    base = example.retimed(h_before_repair(example))
+    for limit in (18.0, 21.0, 25.0):
+        worst = _current_after_slowdown(base, 1.0, limit)
+        for c in (1.0, 1.01, 1.2, 1.7, 3.0):
+            slow = base.retimed(base.h * c)
+            times = np.linspace(0.0, slow.duration, max(int(base.duration * 1000.0) + 1, 2))
+            direct = float(current_by_rnea(slow, times)[1].max())
+            got = worst(c)
+            if direct > limit:
+                assert got == pytest.approx(direct, rel=1e-9), (limit, c)
+            else:
+                assert got <= limit + 1e-9, (limit, c, got, direct)
+
+
 def test_stuck_case_start_is_feasible_and_dense_mode_solves_it() -> None:
     """The premise of the xfail below, asserted: h0 is feasible, and the dense current mode
     finds a trajectory, cheaper than h0."""

@@ -464,25 +464,35 @@ def _ratios(traj: Trajectory) -> tuple[float, float, float, float, float]:
     return (max(c["velocity"]), max(c["acceleration"]), max(c["jerk"]), max(c["position"]), float(c["current"]))
 
 
-def _current_after_slowdown(traj: Trajectory) -> "Callable[[float], float]":
-    """The largest current (A) of ``traj`` slowed down by any factor c >= 1, from one sampling
-    at 1 kHz: with qd -> v/c and qdd -> a/c^2, tau(c) = D/c^2 + Fv v/c + Fc sign(v) + G, where
-    D = M(q) a + C(q, v) v (no gravity, no friction) and G the gravity torques."""
+def _current_after_slowdown(traj: Trajectory, c_min: float, limit: float) -> "Callable[[float], float]":
+    """The largest current (A) of ``traj`` slowed down by any factor c >= c_min (>= 1), from one
+    sampling at 1 kHz: with qd -> v/c and qdd -> a/c^2, tau(c) = D/c^2 + Fv v/c + Fc sign(v) + G,
+    where D = M(q) a + C(q, v) v (no gravity, no friction) and G the gravity torques.
+
+    Only samples that can exceed ``limit`` for some c >= c_min are kept (with u = 1/c <= 1/c_min,
+    |D u^2 + Fv v u + Fc + G| <= |D| u^2 + |Fv v| u + |Fc + G|), so whether the returned
+    maximum exceeds ``limit`` is decided exactly as over all samples, at a fraction of the cost."""
     r = traj.robot
     u = np.linspace(0.0, traj.duration, max(int(traj.duration * 1000.0) + 1, 2))
     q, v, a, _ = traj.sample(u)
-    d = np.einsum("nij,nj->ni", r.mass_matrix(q), a) + r.coriolis(q, v)
     g = r.gravity(q)
     fr = [j["friction"] for j in r.to_dict()["joints"]]
     fv = np.array([f["viscous"] for f in fr]) * v
     fc = np.array([f["coulomb"] for f in fr]) * np.sign(v)
+    d = r.rnea(q, v, a) - g - fv - fc
     gear = r.actuator("gear_ratio")
     kb, km, igap = r.actuator("kb") * gear, r.actuator("km") / gear, r.actuator("igap").sum()
+    s = 1.0 / c_min
+    bound = igap + (kb * np.abs(v)).sum(axis=1) * s + (km * (np.abs(d) * s * s + np.abs(fv) * s + np.abs(fc + g))).sum(axis=1)
+    keep = bound > limit
+    keep[int(np.argmax(bound))] = True
+    kv = (kb * np.abs(v[keep])).sum(axis=1)
+    d, fv, hold = d[keep], fv[keep], fc[keep] + g[keep]  # hold: the c-independent torque
 
     def worst(c: float) -> float:
-        tau = d / c**2 + fv / c + fc + g
+        tau = d / c**2 + fv / c + hold
         torque = np.abs(tau) if traj.abs_torque else tau
-        return float(np.max(igap + (kb * np.abs(v)).sum(axis=1) / c + (km * torque).sum(axis=1)))
+        return float(np.max(igap + kv / c + (km * torque).sum(axis=1)))
 
     return worst
 
@@ -498,7 +508,8 @@ def _repair(traj: Trajectory) -> float:
     # velocity scales as 1/c, acceleration as 1/c^2, jerk as 1/c^3
     scale = max(1.0, v, np.sqrt(a), np.cbrt(j))
     if traj.current_limit is not None and i > 1 + CHECK_TOL:
-        worst, limit = _current_after_slowdown(traj), traj.current_limit
+        limit = traj.current_limit
+        worst = _current_after_slowdown(traj, scale, limit)
         hi = scale
         while worst(hi) > limit:
             hi *= 1.25

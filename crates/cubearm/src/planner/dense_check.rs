@@ -1,6 +1,6 @@
 //! Validation by dense sampling: the largest ratio of every quantity to its limit.
 
-use super::{current::total_current, dynamics::InverseDynamics, Limits, PlanError};
+use super::{current::current_of, dynamics::InverseDynamics, Limits, PlanError};
 use crate::spline::Spline;
 
 /// Largest ratios to the limits found by [`dense_check`]; `<= 1` means within the limit.
@@ -72,6 +72,8 @@ pub fn dense_check<D: InverseDynamics + ?Sized>(
         max_current_time: 0.0,
         samples: times.len(),
     };
+    let mut state = [(); 4].map(|_| vec![0.0; nj]);
+    let [q, qd, qdd, tau] = &mut state;
     for (r, &t) in times.iter().enumerate() {
         for j in 0..nj {
             let l = limits.joint(j);
@@ -94,7 +96,13 @@ pub fn dense_check<D: InverseDynamics + ?Sized>(
                 (smp.position[(r, j)] - c).abs() / half,
             );
         }
-        let i = total_current(spline, limits, dynamics, true, t);
+        for j in 0..nj {
+            q[j] = smp.position[(r, j)];
+            qd[j] = smp.velocity[(r, j)];
+            qdd[j] = smp.acceleration[(r, j)];
+        }
+        dynamics.rnea(q, qd, qdd, tau);
+        let i = current_of(limits, qd, tau, true);
         if i > report.max_current {
             report.max_current = i;
             report.max_current_time = t;
