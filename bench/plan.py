@@ -49,7 +49,7 @@ from scipy.optimize import minimize
 
 import cubearm
 from cubearm import PlanningError, _native
-from cubearm.plan import H_MAX, H_MIN, Limits, _initial_h
+from cubearm.plan import H_MAX, H_MIN, Limits, _balanced, _initial_h
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
 from _blas import single_threaded_blas  # noqa: E402
@@ -339,7 +339,7 @@ def main() -> int:
         for n in sizes:
             via = sets[n][0]
             base = Baseline(robot, via, lim, CURRENT_LIMIT, KT, KJ)
-            h0 = _initial_h(via, lim)
+            h0 = _balanced(lambda x: base.evaluate(x)[0], _initial_h(via, lim), KT)  # cubearm's start
             reps = args.repeats if n <= 16 else 1
             times = []
             for _ in range(reps):

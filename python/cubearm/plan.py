@@ -256,12 +256,12 @@ def _initial_h(via: Array, lim: Limits) -> Array:
     return np.concatenate([[seg[0] / 2, seg[0] / 2], seg[1:-1], [seg[-1] / 2, seg[-1] / 2]])
 
 
-def _balanced(problem: Any, h: Array, kT: float) -> Array:
+def _balanced(objective: Callable[[Array], float], h: Array, kT: float) -> Array:
     """``h`` scaled uniformly by the c that minimises the objective along c h: the time term
     kT N sum(c h) grows as c and the integrated squared jerk as c^-5 (jerk ~ c^-3, squared,
     over a time ~ c), so c = (5 J_jerk / J_time)^(1/6). A start that balances the two terms as
     the optimum does saves SLSQP a few iterations (measured 5-10%, more on short sets)."""
-    f = float(problem.evaluate(h.tolist())[0])
+    f = float(objective(h))
     time_part = kT * 6 * float(h.sum())
     jerk_part = f - time_part
     if time_part <= 0 or jerk_part <= 0:
@@ -423,7 +423,7 @@ def plan(
     problem, layout = setup(current_mode)
     nh = problem.n_vars
     if h0 is None:
-        h = _balanced(problem, _initial_h(via, lim), float(kT))
+        h = _balanced(lambda x: problem.evaluate(x.tolist())[0], _initial_h(via, lim), float(kT))
     else:
         h = np.asarray(h0, dtype=np.float64)
         if h.shape != (nh,) or not np.all(np.isfinite(h)) or np.any(h <= 0):
