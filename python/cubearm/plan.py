@@ -291,10 +291,10 @@ class _Cached:
         self.p, self.scale, self.key, self.value, self.evals = problem, scale, None, None, 0
 
     def __call__(self, h: Array) -> tuple[float, Array, Array, Array]:
-        hh = np.clip(np.asarray(h, dtype=np.float64), H_MIN, H_MAX)
-        key = hh.tobytes()
+        h = np.asarray(h, dtype=np.float64)
+        key = h.tobytes()  # before clipping: SciPy asks 3-4 times per point, clip only once
         if key != self.key:
-            self.key, self.value = key, self.p.evaluate(hh.tolist())
+            self.key, self.value = key, self.p.evaluate(np.clip(h, H_MIN, H_MAX).tolist())
             self.evals += 1
         assert self.value is not None
         return self.value

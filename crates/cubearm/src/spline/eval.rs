@@ -61,7 +61,12 @@ impl Spline {
     ///
     /// `s` is not clamped: values outside `[0, h_i]` extrapolate the cubic.
     pub fn value(&self, i: usize, j: usize, s: f64, order: usize) -> f64 {
-        let b = basis(order, s, self.h[i]);
+        self.combine(&basis(order, s, self.h[i]), i, j)
+    }
+
+    /// The basis values `b` of interval `i` applied to joint `j`'s knot data.
+    #[inline]
+    fn combine(&self, b: &[f64; 4], i: usize, j: usize) -> f64 {
         let (a, q) = (&self.alpha, &self.q);
         b[0] * a[(i, j)] + b[1] * a[(i + 1, j)] + b[2] * q[(i + 1, j)] + b[3] * q[(i, j)]
     }
@@ -131,12 +136,21 @@ impl Spline {
     pub fn sample(&self, times: &[f64]) -> Samples {
         let (nt, nj) = (times.len(), self.joints());
         let mut mats = [(); 4].map(|_| DMatrix::zeros(nt, nj));
-        let mut row = vec![0.0; nj];
         for (r, &t) in times.iter().enumerate() {
+            // one interval search per time for all four orders
+            let at = self.at(t);
             for (order, m) in mats.iter_mut().enumerate() {
-                self.derivative_at(order, t, &mut row);
+                let b = match at {
+                    At::Inside(i, s) => basis(order, s, self.h[i]),
+                    _ => [0.0; 4],
+                };
                 for j in 0..nj {
-                    m[(r, j)] = row[j];
+                    m[(r, j)] = match at {
+                        At::Nan => f64::NAN,
+                        At::Rest(k) if order == 0 => self.q[(k, j)],
+                        At::Rest(_) => 0.0,
+                        At::Inside(i, _) => self.combine(&b, i, j),
+                    };
                 }
             }
         }
