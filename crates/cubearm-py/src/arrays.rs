@@ -29,12 +29,13 @@ fn contiguous<'a>(a: &'a PyReadonlyArrayDyn<'_, f64>) -> std::borrow::Cow<'a, [f
     }
 }
 
-/// Rows of a `(6,)` or `(n, 6)` array, and whether it was a batch.
-pub fn joint_rows(
+/// The elements of a `(6,)` or `(n, 6)` array in row-major order, checked finite (the buffer
+/// itself when it is C-contiguous), and whether it was a batch.
+pub fn joint_slice<'a>(
     py: Python<'_>,
     name: &str,
-    a: &PyReadonlyArrayDyn<'_, f64>,
-) -> PyResult<(Vec<[f64; DOF]>, bool)> {
+    a: &'a PyReadonlyArrayDyn<'_, f64>,
+) -> PyResult<(std::borrow::Cow<'a, [f64]>, bool)> {
     let v = a.as_array();
     let s = v.shape();
     let batched = match s {
@@ -63,6 +64,16 @@ pub fn joint_rows(
             format!("{name}{at} must be finite, got {}", flat[i]),
         ));
     }
+    Ok((flat, batched))
+}
+
+/// Rows of a `(6,)` or `(n, 6)` array, and whether it was a batch.
+pub fn joint_rows(
+    py: Python<'_>,
+    name: &str,
+    a: &PyReadonlyArrayDyn<'_, f64>,
+) -> PyResult<(Vec<[f64; DOF]>, bool)> {
+    let (flat, batched) = joint_slice(py, name, a)?;
     Ok((
         flat.chunks_exact(DOF)
             .map(|c| c.try_into().expect("6"))
@@ -171,6 +182,23 @@ pub fn fill_rows<'py, F>(
 where
     F: Fn(usize, &mut [f64]) + Sync + Send,
 {
+    fill_blocks(py, n, item, batched, 1, f)
+}
+
+/// [`fill_rows`] for a core function that takes many rows at once: `f(first, rows)` fills the
+/// rows `first..first + block` (fewer in the last block), one block per task on all cores for
+/// long batches.
+pub fn fill_blocks<'py, F>(
+    py: Python<'py>,
+    n: usize,
+    item: &[usize],
+    batched: bool,
+    block: usize,
+    f: F,
+) -> Bound<'py, PyArrayDyn<f64>>
+where
+    F: Fn(usize, &mut [f64]) + Sync + Send,
+{
     use rayon::prelude::*;
     let mut shape: Vec<usize> = Vec::with_capacity(item.len() + 1);
     if batched {
@@ -178,18 +206,22 @@ where
     }
     shape.extend_from_slice(item);
     let k: usize = item.iter().product();
+    let chunk = (k * block).max(1);
     let arr = PyArrayDyn::<f64>::zeros(py, IxDyn(&shape), false);
     // SAFETY: the array was just created here, is C-contiguous and not yet shared with Python
     // code, so nothing else reads or writes it while it is filled (the GIL is released then).
     let out: &mut [f64] = unsafe { arr.as_slice_mut().expect("a new array is contiguous") };
     py.detach(|| {
         if n >= PARALLEL_MIN {
-            out.par_chunks_mut(k)
-                .with_min_len(64)
+            // tasks of at least 64 rows: shorter ones cost more to schedule than they save
+            out.par_chunks_mut(chunk)
+                .with_min_len((64 / block).max(1))
                 .enumerate()
-                .for_each(|(i, row)| f(i, row));
+                .for_each(|(b, rows)| f(b * block, rows));
         } else {
-            out.chunks_mut(k).enumerate().for_each(|(i, row)| f(i, row));
+            out.chunks_mut(chunk)
+                .enumerate()
+                .for_each(|(b, rows)| f(b * block, rows));
         }
     });
     arr

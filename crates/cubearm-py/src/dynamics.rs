@@ -1,6 +1,8 @@
 //! Inverse dynamics, mass matrix and forward dynamics, single or batch.
 
-use crate::arrays::{fill_rows, joint_rows, map_rows, output, same_rows, write_matrix};
+use crate::arrays::{
+    fill_blocks, fill_rows, joint_rows, joint_slice, map_rows, output, same_rows, write_matrix,
+};
 use crate::errors::{guard, to_py};
 use crate::model::PyRobot;
 use cubearm::{dynamics as dy, DOF};
@@ -8,6 +10,10 @@ use numpy::{PyArrayDyn, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
 
 type Rows = Vec<[f64; DOF]>;
+
+/// Rows per call of the core's batch RNEA: a multiple of its four lanes, long enough to make
+/// the call's overhead negligible, short enough to share a batch between the threads.
+const RNEA_BLOCK: usize = 64;
 
 /// Reads named joint arrays of equal shape.
 fn read<'py>(
@@ -41,11 +47,29 @@ fn rnea<'py>(
     qdd: PyReadonlyArrayDyn<'py, f64>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     guard(py, || {
-        let (a, b) = read(py, &[("q", &q), ("qd", &qd), ("qdd", &qdd)])?;
+        // the NumPy buffers themselves, and the core's batch over blocks of rows (four states
+        // per vector pass): no copy into rows, no call per state
+        let (q, bq) = joint_slice(py, "q", &q)?;
+        let (qd, bqd) = joint_slice(py, "qd", &qd)?;
+        let (qdd, bqdd) = joint_slice(py, "qdd", &qdd)?;
+        let rows = |a: &[f64], b: bool| (a.len() / DOF, b);
+        same_rows(
+            py,
+            &["q", "qd", "qdd"],
+            &[rows(&q, bq), rows(&qd, bqd), rows(&qdd, bqdd)],
+        )?;
         let r = &robot.inner;
-        Ok(fill_rows(py, a[0].len(), &[DOF], b, |i, out| {
-            out.copy_from_slice(&dy::rnea(r, &a[0][i], &a[1][i], &a[2][i]))
-        }))
+        Ok(fill_blocks(
+            py,
+            q.len() / DOF,
+            &[DOF],
+            bq,
+            RNEA_BLOCK,
+            |first, out| {
+                let span = first * DOF..first * DOF + out.len();
+                dy::rnea_batch(r, &q[span.clone()], &qd[span.clone()], &qdd[span], out)
+            },
+        ))
     })
 }
 

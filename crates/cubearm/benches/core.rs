@@ -1,5 +1,5 @@
 //! Criterion benches of the hot paths: `cargo bench -p cubearm`.
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use cubearm::collision::{CollisionModel, CollisionOptions, Obb};
 use cubearm::{dynamics, ik, kinematics, Robot};
 use nalgebra::Vector3;
@@ -22,6 +22,37 @@ fn benches(c: &mut Criterion) {
     c.bench_function("rnea", |b| {
         b.iter(|| dynamics::rnea(&r, black_box(&q), black_box(&qd), black_box(&qdd)))
     });
+    // 1000 varied states (fixed seed): with one fixed state the branch predictor and the
+    // sin/cos of the same six angles make RNEA look faster than it is on a real batch
+    let states = varied_states(&r, 1000, 0x5eed);
+    let mut g = c.benchmark_group("rnea_varied");
+    g.throughput(Throughput::Elements(states.len() as u64));
+    g.bench_function("1000_states", |b| {
+        b.iter(|| {
+            let mut acc = 0.0;
+            for (q, qd, qdd) in black_box(&states) {
+                acc += dynamics::rnea(&r, q, qd, qdd)[1];
+            }
+            acc
+        })
+    });
+    // the same states through the four-lane batch, row-major (n, 6) slices as NumPy holds them
+    let flat = |k: usize| -> Vec<f64> { states.iter().flat_map(|s| [s.0, s.1, s.2][k]).collect() };
+    let (bq, bqd, bqdd) = (flat(0), flat(1), flat(2));
+    let mut tau = vec![0.0; bq.len()];
+    g.bench_function("1000_states_batch", |b| {
+        b.iter(|| {
+            dynamics::rnea_batch(
+                &r,
+                black_box(&bq),
+                black_box(&bqd),
+                black_box(&bqdd),
+                &mut tau,
+            );
+            tau[1]
+        })
+    });
+    g.finish();
     c.bench_function("crba", |b| {
         b.iter(|| dynamics::mass_matrix(&r, black_box(&q)))
     });
@@ -54,6 +85,33 @@ fn benches(c: &mut Criterion) {
     c.bench_function("collision_check", |b| {
         b.iter(|| model.check(&mut data, black_box(&q_free), black_box(&env), 0.005))
     });
+}
+
+type State = ([f64; 6], [f64; 6], [f64; 6]);
+
+/// `n` states uniform within the joint limits and +-the velocity and acceleration limits, from a
+/// 64-bit LCG (Knuth's MMIX constants) seeded with `seed`: deterministic, no dev-dependency.
+fn varied_states(r: &Robot, n: usize, seed: u64) -> Vec<State> {
+    let mut s = seed;
+    let mut unit = move || {
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    };
+    (0..n)
+        .map(|_| {
+            let mut q = [0.0; 6];
+            let mut qd = [0.0; 6];
+            let mut qdd = [0.0; 6];
+            for (k, j) in r.joints.iter().enumerate() {
+                q[k] = j.q_min + (j.q_max - j.q_min) * unit();
+                qd[k] = j.actuator.max_velocity * (2.0 * unit() - 1.0);
+                qdd[k] = j.actuator.max_acceleration * (2.0 * unit() - 1.0);
+            }
+            (q, qd, qdd)
+        })
+        .collect()
 }
 
 criterion_group!(core, benches);

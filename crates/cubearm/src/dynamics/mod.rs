@@ -1,6 +1,7 @@
 //! Rigid-body dynamics (the paper's section II-C): `tau = M(q) qdd + C(q, qd) qd + F(qd) + G(q)`.
 //!
-//! * [`rnea`]: inverse dynamics by the recursive Newton-Euler algorithm (Craig's MDH recursion);
+//! * [`rnea`]: inverse dynamics by the recursive Newton-Euler algorithm (Craig's MDH recursion),
+//!   and [`rnea_batch`] for many states at once;
 //! * [`mass_matrix`]: the joint-space inertia matrix by the composite rigid body algorithm;
 //! * [`forward_dynamics`]: `qdd = M^-1 (tau - C qd - F - G)`.
 //!
@@ -10,9 +11,14 @@
 
 mod crba;
 mod forward;
+mod lanes;
 mod rnea;
+mod sincos;
 
 pub use crba::mass_matrix;
 pub use forward::forward_dynamics;
 pub(crate) use rnea::sign as rnea_sign;
-pub use rnea::{coriolis, gravity, nonlinear_effects, rnea, rnea_with};
+pub(crate) use rnea::RneaModel;
+pub use rnea::{
+    coriolis, gravity, nonlinear_effects, rnea, rnea_batch, rnea_batch_with, rnea_with,
+};

@@ -1,6 +1,7 @@
 //! The `Robot`: the constant description every algorithm reads.
 
 use super::Inertial;
+use crate::dynamics::RneaModel;
 use crate::error::{Error, Result};
 use crate::ik::OpwGeometry;
 use nalgebra::{Matrix3, Vector3};
@@ -124,6 +125,11 @@ pub struct Joint {
 }
 
 /// The constant description of a 6-joint serial arm.
+///
+/// [`Robot::new`] (and [`Robot::with_payload`]) also derive what the algorithms precompute from
+/// the MDH rows and the links (the closed-form IK geometry, link 6 with the payload, the
+/// inverse dynamics constants): build a changed arm through them rather than by writing the
+/// `joints` or `payload` fields. Gravity and friction are read as they are at each call.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Robot {
     /// Name, e.g. `powercube6`.
@@ -142,6 +148,9 @@ pub struct Robot {
     pub(crate) opw: OpwGeometry,
     /// Link 6 with the payload merged in (what the dynamics uses).
     pub(crate) link6_with_payload: Inertial,
+    /// The constants of the inverse dynamics recursion (MDH rows and links, link 6 with the
+    /// payload).
+    pub(crate) rnea: RneaModel,
 }
 
 impl Robot {
@@ -214,6 +223,7 @@ impl Robot {
         })?;
         let link6 = joints[DOF - 1].link;
         let link6_with_payload = payload.map_or(link6, |p| link6.combine(&p));
+        let rnea = RneaModel::new(&joints, &link6_with_payload);
         Ok(Robot {
             name,
             description,
@@ -223,6 +233,7 @@ impl Robot {
             base_boxes,
             opw,
             link6_with_payload,
+            rnea,
         })
     }
 
@@ -277,6 +288,7 @@ impl Robot {
         })?;
         r.payload = Some(payload);
         r.link6_with_payload = r.joints[DOF - 1].link.combine(&payload);
+        r.rnea = RneaModel::new(&r.joints, &r.link6_with_payload);
         Ok(r)
     }
 }
