@@ -430,24 +430,37 @@ def plan(
             raise InputError(f"h0: expected {nh} finite positive interval lengths, got {h.tolist()}")
     h = np.clip(h, H_MIN, H_MAX)
 
-    def attempt(p: Any) -> tuple[_Cached, Array, int, str, bool, Array]:
-        cache = _Cached(p, max(abs(p.evaluate(h.tolist())[0]), 1e-9))
-        x, nit, message, ok = _solve(cache, h, solver, max_iter)
+    def attempt(p: Any, start: Array) -> tuple[_Cached, Array, int, str, bool, Array]:
+        cache = _Cached(p, max(abs(p.evaluate(start.tolist())[0]), 1e-9))
+        x, nit, message, ok = _solve(cache, start, solver, max_iter)
         x = np.clip(x, H_MIN, H_MAX)
         return cache, x, nit, message, ok, cache.g(x)
 
+    def solved(a: tuple[_Cached, Array, int, str, bool, Array]) -> bool:
+        return a[4] and a[5].min() >= -1e-6
+
     t_solve = time.perf_counter()
-    cache, x, nit, message, ok, g = attempt(problem)
+    result = attempt(problem, h)
+    iterations = result[2]
     used_mode = current_mode
-    if (not ok or g.min() < -1e-6) and current_mode == "candidates" and current_limit is not None:
-        # The paper's candidate rows jump when t*_i switches candidate, which can stall SQP; the
+    if not solved(result) and current_mode == "candidates" and current_limit is not None:
+        # The paper's candidate rows jump when t*_i switches candidate, which can stall SQP
+        # (measured: at the iteration limit, 1.6e-6 infeasible, on a 32-point set). A restart
+        # from there with a fresh quasi-Newton model usually gets past it; failing that, the
         # dense rows are continuous and never weaker (every candidate is a point of the curve).
-        dense, dense_layout = setup("dense")
-        alt = attempt(dense)
-        if alt[4] and alt[5].min() >= -1e-6:
-            problem, layout = dense, dense_layout
-            cache, x, nit, message, ok, g = alt
-            used_mode = "dense (fallback from candidates)"
+        if not result[4] and result[5].min() > -1e-3:
+            again = attempt(problem, result[1])
+            iterations += again[2]
+            if solved(again):
+                result, used_mode = again, "candidates (restarted)"
+        if not solved(result):
+            dense, dense_layout = setup("dense")
+            alt = attempt(dense, h)
+            iterations += alt[2]
+            if solved(alt):
+                problem, layout = dense, dense_layout
+                result, used_mode = alt, "dense (fallback from candidates)"
+    cache, x, nit, message, ok, g = result
     t_solve = time.perf_counter() - t_solve
     worst = int(np.argmin(g))
     if not ok or g[worst] < -1e-6:
@@ -464,7 +477,7 @@ def plan(
     if scale != 1.0:
         traj = traj.retimed(x * scale, float(problem.evaluate((x * scale).tolist())[0]))
     traj.stats = {
-        "solver": solver, "iterations": nit, "evaluations": cache.evals, "message": message,
+        "solver": solver, "iterations": nit, "iterations_all_attempts": iterations, "evaluations": cache.evals, "message": message,
         "wall_time_s": time.perf_counter() - t_start, "solve_time_s": t_solve, "check_time_s": t_check,
         "repair_scale": scale, "objective_before_repair": float(cache(x)[0]),
         "current_mode": used_mode, "t_star": [t for t, _, _ in problem.t_star()] if current_limit else [],
