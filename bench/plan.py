@@ -5,7 +5,8 @@ seed, every constraint on, current limit 25 A) it prints
 
   (a) cubearm.plan (SLSQP): median over repeats of the optimizer alone (``stats['solve_time_s']``)
       and of the whole call (wall time: set-up, solve, final 1 kHz dense check and repair),
-      iterations, time per iteration, one ``PlanProblem.evaluate`` (median), objective;
+      iterations (of every attempt: a stalled run restarted or retried in dense mode counts
+      whole), time per iteration, one ``PlanProblem.evaluate`` (median), objective;
   (b) the baseline written here: the same spline (NumPy, virtual knots by one dense linear
       solve), the same constraint rows (velocity at knots and interior extremes, acceleration at
       knots, jerk per interval, position at interval ends and velocity zeros, current by the
@@ -324,7 +325,7 @@ def main() -> int:
                     p.evaluate(hb)
                 ev.append((time.perf_counter() - t0) / reps)
             rows = dict(p.layout())["current"][1]
-            r = {"solve": median(solve), "wall": median(wall), "iter": t.stats["iterations"],
+            r = {"solve": median(solve), "wall": median(wall), "iter": t.stats["iterations_all_attempts"],
                  "eval": median(ev), "obj": t.stats["objective_before_repair"], "check": median(check),
                  "scale": t.stats["repair_scale"], "final": t.objective}
             res[n] = r
