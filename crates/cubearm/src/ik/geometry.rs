@@ -25,6 +25,10 @@ pub struct OpwGeometry {
     pub forearm: f64,
     /// Angle of the forearm in frame 3, `atan2(sin(alpha_3) d_4, a_3)`, rad.
     pub forearm_angle: f64,
+    /// `sin(forearm_angle)`, `cos(forearm_angle)`.
+    pub sin_forearm: f64,
+    /// See `sin_forearm`.
+    pub cos_forearm: f64,
     /// `sin(alpha_3)`, `sin(alpha_4)`, `sin(alpha_5)` (+-1 each).
     pub s_wrist: [f64; 3],
     /// `d_6`, wrist centre to flange along z_6, m.
@@ -115,6 +119,8 @@ impl OpwGeometry {
             c2: m(2).cos_alpha.signum(),
             forearm,
             forearm_angle: (s3 * d4).atan2(a3),
+            sin_forearm: (s3 * d4).atan2(a3).sin(),
+            cos_forearm: (s3 * d4).atan2(a3).cos(),
             s_wrist: [s3, s4, s5],
             d6: m(5).d,
             offsets: std::array::from_fn(|i| m(i).theta_offset),

@@ -76,9 +76,13 @@ pub fn solve_branches(robot: &Robot, target: &Frame, q_ref: &[f64; DOF]) -> Bran
     // sqrt of squares rather than hypot: the scales are metres, no overflow, and glibc's
     // hypot costs as much as an atan2
     let r = (px * px + py * py).sqrt();
-    let theta1: [f64; 2] = if r < SING && k.abs() < SING {
+    // each theta1 with its (sin, cos): angle-sum identities on px/r, py/r and k/r instead of
+    // sin_cos calls (the sines and cosines of every branch angle come this way, 10 libm calls
+    // fewer per pose)
+    let theta1: [(f64, f64, f64); 2] = if r < SING && k.abs() < SING {
         let t = q_ref[0] + g.offsets[0];
-        [t, t + std::f64::consts::PI]
+        let (s, c) = t.sin_cos();
+        [(t, s, c), (t + std::f64::consts::PI, -s, -c)]
     } else {
         if r < k.abs() * (1.0 - 1e-14) {
             out.unreachable = Some(Unreachable::InsideShoulderOffset {
@@ -88,13 +92,23 @@ pub fn solve_branches(robot: &Robot, target: &Frame, q_ref: &[f64; DOF]) -> Bran
             return out;
         }
         let phi = py.atan2(px);
-        let gamma = (k / r).clamp(-1.0, 1.0).asin();
-        [phi - gamma, phi - std::f64::consts::PI + gamma]
+        let sg = (k / r).clamp(-1.0, 1.0);
+        let gamma = sg.asin();
+        let cg = (1.0 - sg * sg).sqrt();
+        let (sp, cp) = (py / r, px / r);
+        [
+            (phi - gamma, sp * cg - cp * sg, cp * cg + sp * sg),
+            (
+                phi - std::f64::consts::PI + gamma,
+                -(sp * cg + cp * sg),
+                -(cp * cg - sp * sg),
+            ),
+        ]
     };
     let (l, a2) = (g.forearm, g.a2);
     let (dmin, dmax) = ((a2.abs() - l).abs(), a2.abs() + l);
-    for &t1 in &theta1 {
-        let (s, co) = t1.sin_cos();
+    let (sfa, cfa) = (g.sin_forearm, g.cos_forearm);
+    for &(t1, s, co) in &theta1 {
         let p1x = co * px + s * py;
         let (u, v) = (p1x - g.a1, g.s1 * pz);
         let dist2 = u * u + v * v;
@@ -112,18 +126,39 @@ pub fn solve_branches(robot: &Robot, target: &Frame, q_ref: &[f64; DOF]) -> Bran
         // (RotX(alpha_0) Rz(t1) RotX(alpha_1))^T R_06, shared by both elbows
         let rz1 = Matrix3::new(co, -s, 0.0, s, co, 0.0, 0.0, 0.0, 1.0);
         let n = (g.base.r * rz1 * g.x1).transpose() * target.r;
-        let ac = kappa.clamp(-1.0, 1.0).acos();
+        let kc = kappa.clamp(-1.0, 1.0);
+        let ac = kc.acos();
+        let sac = (1.0 - kc * kc).sqrt();
         let shoulder = v.atan2(u); // shared by both elbows
-        let elbows: &[f64] = if ac < SING { &[0.0] } else { &[ac, -ac] };
-        for &e in elbows {
+        let rho = dist2.sqrt();
+        let (ssh, csh) = if rho > 0.0 {
+            (v / rho, u / rho)
+        } else {
+            (0.0, 1.0)
+        };
+        let elbows: &[(f64, f64)] = if ac < SING {
+            &[(0.0, 0.0)]
+        } else {
+            &[(ac, sac), (-ac, -sac)]
+        };
+        for &(e, se) in elbows {
             let t3 = g.forearm_angle + e;
-            let (s3t, c3t) = t3.sin_cos();
+            let (s3t, c3t) = (sfa * kc + cfa * se, cfa * kc - sfa * se);
             let px2 = a2 + c3t * g.a3 + s3t * g.sd4;
             let py2 = g.c2 * (s3t * g.a3 - c3t * g.sd4);
             let t2 = shoulder - py2.atan2(px2);
             let q123 = [t1 - g.offsets[0], t2 - g.offsets[1], t3 - g.offsets[2]];
             // R_03 RotX(alpha_3) = [RotX(a0) Rz(t1) RotX(a1)] Rz(t2 + c2 t3) [RotX(a2) RotX(a3)]
-            let (sp, cp) = (t2 + g.c2 * t3).sin_cos();
+            // sin/cos of t2 + c2 t3 = shoulder - beta + c2 t3, beta = atan2(py2, px2)
+            let sigma = (px2 * px2 + py2 * py2).sqrt();
+            let (sb, cb) = if sigma > 0.0 {
+                (py2 / sigma, px2 / sigma)
+            } else {
+                (0.0, 1.0)
+            };
+            let (s2, c2) = (ssh * cb - csh * sb, csh * cb + ssh * sb);
+            let (s3c, c3c) = (g.c2 * s3t, c3t);
+            let (sp, cp) = (s2 * c3c + c2 * s3c, c2 * c3c - s2 * s3c);
             let rzt = Matrix3::new(cp, sp, 0.0, -sp, cp, 0.0, 0.0, 0.0, 1.0);
             let m = g.x23.transpose() * (rzt * n);
             wrist(robot, &m, q123, q_ref, &mut out);
