@@ -114,30 +114,33 @@ fn distance_to_range(v: f64, lo: f64, hi: f64) -> f64 {
 
 /// Pushes every combination of 2 pi shifts of `raw` that lies within the limits.
 fn representations(raw: &[f64; DOF], lo: &[f64; DOF], hi: &[f64; DOF], out: &mut Vec<[f64; DOF]>) {
+    // Common case first: one shift per joint (every range of the paper's arm is at most 2 pi
+    // wide), without the option table; this runs for each of the up to 8 branches per call.
+    let mut first = [0.0; DOF];
+    let mut several = false;
+    for j in 0..DOF {
+        let (a, b) = (lo[j] - LIMIT_TOL, hi[j] + LIMIT_TOL);
+        let x = raw[j] + TAU * first_shift(a, raw[j]) as f64;
+        if x > b {
+            return;
+        }
+        first[j] = clamp(x, lo[j], hi[j]);
+        several |= x + TAU <= b;
+    }
+    if !several {
+        out.push(first);
+        return;
+    }
     let mut options: [[f64; 4]; DOF] = [[0.0; 4]; DOF];
     let mut counts = [0usize; DOF];
     for j in 0..DOF {
-        let (a, b) = (lo[j] - LIMIT_TOL, hi[j] + LIMIT_TOL);
-        // the first shift k with raw + k 2pi >= a: ceil by truncation (ceil and floor are
-        // library calls on baseline x86-64, and this runs 48 times per IK call)
-        let t = (a - raw[j]) / TAU;
-        let mut k = t as i64;
-        if (k as f64) < t {
-            k += 1;
-        }
-        let mut x = raw[j] + TAU * k as f64;
+        let b = hi[j] + LIMIT_TOL;
+        let mut x = raw[j] + TAU * first_shift(lo[j] - LIMIT_TOL, raw[j]) as f64;
         while x <= b && counts[j] < 4 {
-            options[j][counts[j]] = x.max(lo[j]).min(hi[j]);
+            options[j][counts[j]] = clamp(x, lo[j], hi[j]);
             counts[j] += 1;
             x += TAU;
         }
-        if counts[j] == 0 {
-            return;
-        }
-    }
-    if counts.iter().all(|&c| c == 1) {
-        out.push(std::array::from_fn(|j| options[j][0]));
-        return;
     }
     let mut idx = [0usize; DOF];
     loop {
@@ -154,6 +157,31 @@ fn representations(raw: &[f64; DOF], lo: &[f64; DOF], hi: &[f64; DOF], out: &mut
         if j == DOF {
             return;
         }
+    }
+}
+
+/// The smallest k with `v + 2 pi k >= a`: ceil by truncation (ceil and floor are library calls
+/// on baseline x86-64).
+#[inline]
+fn first_shift(a: f64, v: f64) -> i64 {
+    let t = (a - v) / TAU;
+    let k = t as i64;
+    if (k as f64) < t {
+        k + 1
+    } else {
+        k
+    }
+}
+
+/// `x` clamped onto `[lo, hi]` (finite inputs: no NaN handling needed).
+#[inline]
+fn clamp(x: f64, lo: f64, hi: f64) -> f64 {
+    if x < lo {
+        lo
+    } else if x > hi {
+        hi
+    } else {
+        x
     }
 }
 
