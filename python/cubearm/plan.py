@@ -92,6 +92,12 @@ class Trajectory:
 
     Times in s, positions in rad. ``knot_times``/``knot_positions`` include the two virtual
     knots (second and second-to-last); ``via_times`` are the times of the real via-points.
+
+    ``stats`` (from :func:`plan`): ``solver``, ``iterations`` (of the attempt returned),
+    ``iterations_all_attempts``, ``evaluations``, ``message``, ``wall_time_s``, ``solve_time_s``,
+    ``check_time_s``, ``repair_scale`` (the uniform slow-down, 1 if none),
+    ``objective_before_repair``, ``current_mode`` (``candidates``, ``candidates (restarted)``,
+    ``dense`` or ``dense (fallback from candidates)``) and ``t_star`` (s).
     """
 
     robot: Robot
