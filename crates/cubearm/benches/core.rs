@@ -53,6 +53,24 @@ fn benches(c: &mut Criterion) {
         })
     });
     g.finish();
+    // all solutions of 1000 poses of the varied configurations (within the limits)
+    let poses: Vec<_> = states
+        .iter()
+        .map(|(q, _, _)| kinematics::fk(&r, q))
+        .collect();
+    let mut g = c.benchmark_group("ik_varied");
+    g.throughput(Throughput::Elements(poses.len() as u64));
+    g.bench_function("1000_poses", |b| {
+        b.iter(|| {
+            let mut n = 0;
+            for p in black_box(&poses) {
+                ik::ik_into(&r, p, &[0.0; 6], &mut out);
+                n += out.len();
+            }
+            n
+        })
+    });
+    g.finish();
     c.bench_function("crba", |b| {
         b.iter(|| dynamics::mass_matrix(&r, black_box(&q)))
     });
