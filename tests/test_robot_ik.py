@@ -142,6 +142,34 @@ def test_batch_ik_equals_single_ik(nq):
     assert [s.count for s in statuses] == [len(r.ik(T[k])) for k in range(len(q))]
 
 
+@pytest.mark.parametrize("name", sorted(ROBOTS))
+def test_flat_ik_batch_equals_single_ik(name):
+    """ik_batch (blocks of poses on all cores, one flat array) against one ik call per pose,
+    on a batch long enough to run in parallel, with and without a per-pose reference."""
+    r = ROBOTS[name]
+    rng = np.random.default_rng(7)
+    q = rng.uniform(r.q_min, r.q_max, (1000, 6))
+    T = r.fk(q)
+    for ref in (None, q[::-1].copy()):
+        flat, index = r.ik_batch(T, q_ref=ref)
+        assert flat.shape == (len(index), 6) and np.all(np.diff(index) >= 0)
+        for k in range(len(q)):
+            single = r.ik(T[k], q_ref=None if ref is None else ref[k])
+            assert np.array_equal(flat[index == k], single)
+
+
+def test_flat_ik_batch_names_the_bad_pose():
+    r = ROBOTS["powercube6"]
+    T = r.fk(np.zeros((600, 6)))
+    T[437, 0, 0] = 2.0
+    with pytest.raises(cubearm.InputError, match=r"T\[437\]: pose's rotation must be orthonormal"):
+        r.ik_batch(T)
+    T[437, 0, 0] = np.nan
+    T[512, 3, 3] = 0.5
+    with pytest.raises(cubearm.InputError, match=r"T\[437\]: pose must be finite"):
+        r.ik_batch(T)
+
+
 @SETTINGS
 @given(
     st.sampled_from(sorted(ROBOTS)).flatmap(

@@ -170,6 +170,22 @@ pub fn map_rows<T: Send, F: Fn(usize) -> T + Sync + Send>(n: usize, f: F) -> Vec
     }
 }
 
+/// `f(range)` for consecutive ranges of `block` items covering `0..n`, in order, one range per
+/// task on all cores for long batches (for results of varying size, e.g. IK solutions).
+pub fn map_blocks<T: Send, F>(n: usize, block: usize, f: F) -> Vec<T>
+where
+    F: Fn(std::ops::Range<usize>) -> T + Sync + Send,
+{
+    use rayon::prelude::*;
+    let range = |b: usize| b * block..((b + 1) * block).min(n);
+    let blocks = n.div_ceil(block);
+    if n >= PARALLEL_MIN {
+        (0..blocks).into_par_iter().map(|b| f(range(b))).collect()
+    } else {
+        (0..blocks).map(|b| f(range(b))).collect()
+    }
+}
+
 /// A new float64 array of shape `(n, ...item)` (or `item`), filled row by row by `f(i, row)` in
 /// place, on all cores for long batches: no intermediate buffers between the core and NumPy.
 pub fn fill_rows<'py, F>(

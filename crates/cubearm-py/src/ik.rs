@@ -1,6 +1,6 @@
 //! Closed-form inverse kinematics, single or batch.
 
-use crate::arrays::{joint_rows, map_rows, output, poses};
+use crate::arrays::{joint_rows, map_blocks, map_rows, output, poses};
 use crate::errors::{guard, input, to_py};
 use crate::model::PyRobot;
 use cubearm::ik::{ik_into, ik_nearest as core_nearest, IkStatus};
@@ -8,6 +8,9 @@ use cubearm::{Error, Frame, DOF};
 use numpy::{PyArrayDyn, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
 use pyo3::types::PyList;
+
+/// Poses per task of the flat batch.
+const BLOCK: usize = 64;
 
 fn frames(py: Python<'_>, t: &PyReadonlyArrayDyn<'_, f64>) -> PyResult<(Vec<Frame>, bool)> {
     let (ms, batched) = poses(py, "T", t)?;
@@ -125,15 +128,45 @@ fn ik_batch<'py>(
     Bound<'py, numpy::PyArray1<i64>>,
 )> {
     guard(py, || {
-        let (fs, _) = frames(py, &t)?;
-        let refs = reference(py, q_ref, fs.len())?;
-        let sols = solve_all(py, &robot.inner, &fs, &refs);
-        let total: usize = sols.iter().map(Vec::len).sum();
-        let mut q = Vec::with_capacity(total * DOF);
-        let mut index = Vec::with_capacity(total);
-        for (i, s) in sols.iter().enumerate() {
-            q.extend(s.iter().flatten());
-            index.extend(std::iter::repeat_n(i as i64, s.len()));
+        let (ms, batched) = poses(py, "T", &t)?;
+        let refs = reference(py, q_ref, ms.len())?;
+        // Blocks of 64 poses, each checked and solved into one buffer on all cores: no
+        // allocation per pose, and the serial part is one copy per block (the per-pose Vecs,
+        // the serial pose checks and flattening were a third of a 2-thread batch).
+        let r = &robot.inner;
+        type Block = Result<(Vec<f64>, Vec<i64>), (usize, String)>;
+        let blocks: Vec<Block> = py.detach(|| {
+            map_blocks(ms.len(), BLOCK, |range| {
+                let (mut q, mut index) = (Vec::new(), Vec::new());
+                let mut buf = Vec::with_capacity(16);
+                for i in range {
+                    let f = Frame::from_matrix(&ms[i]).map_err(|e| (i, e.to_string()))?;
+                    ik_into(r, &f, &refs[i], &mut buf);
+                    q.extend(buf.iter().flatten());
+                    index.extend(std::iter::repeat_n(i as i64, buf.len()));
+                }
+                Ok((q, index))
+            })
+        });
+        let blocks = blocks
+            .into_iter()
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|(i, e)| {
+                let at = if batched {
+                    format!("T[{i}]")
+                } else {
+                    "T".into()
+                };
+                input(
+                    py,
+                    format!("{at}: {}", e.trim_start_matches("invalid input: ")),
+                )
+            })?;
+        let total: usize = blocks.iter().map(|b| b.1.len()).sum();
+        let (mut q, mut index) = (Vec::with_capacity(total * DOF), Vec::with_capacity(total));
+        for (bq, bi) in &blocks {
+            q.extend_from_slice(bq);
+            index.extend_from_slice(bi);
         }
         Ok((
             output(py, q, total, &[total, DOF], false),
