@@ -12,6 +12,7 @@
 //! * shoulder singular (wrist centre on the joint 1 axis): `q1` is kept at the reference's value
 //!   (and the reference + pi branch).
 
+mod atan2;
 mod geometry;
 mod select;
 mod solve;

@@ -1,5 +1,6 @@
 //! The closed-form branches: shoulder x elbow x wrist.
 
+use super::atan2::atan2;
 use crate::kinematics::{mdh_transform, Frame};
 use crate::model::{Robot, DOF};
 use nalgebra::Matrix3;
@@ -74,7 +75,7 @@ pub fn solve_branches(robot: &Robot, target: &Frame, q_ref: &[f64; DOF]) -> Bran
     let (px, py, pz) = (p.x, p.y, p.z - g.d1);
     let k = -g.s1 * g.lateral;
     // sqrt of squares rather than hypot: the scales are metres, no overflow, and glibc's
-    // hypot costs as much as an atan2
+    // hypot costs as much as a libm atan2
     let r = (px * px + py * py).sqrt();
     // each theta1 with its (sin, cos): angle-sum identities on px/r, py/r and k/r instead of
     // sin_cos calls (the sines and cosines of every branch angle come this way, 10 libm calls
@@ -91,7 +92,7 @@ pub fn solve_branches(robot: &Robot, target: &Frame, q_ref: &[f64; DOF]) -> Bran
             });
             return out;
         }
-        let phi = py.atan2(px);
+        let phi = atan2(py, px);
         let sg = (k / r).clamp(-1.0, 1.0);
         let gamma = sg.asin();
         let cg = (1.0 - sg * sg).sqrt();
@@ -129,7 +130,7 @@ pub fn solve_branches(robot: &Robot, target: &Frame, q_ref: &[f64; DOF]) -> Bran
         let kc = kappa.clamp(-1.0, 1.0);
         let ac = kc.acos();
         let sac = (1.0 - kc * kc).sqrt();
-        let shoulder = v.atan2(u); // shared by both elbows
+        let shoulder = atan2(v, u); // shared by both elbows
         let rho = dist2.sqrt();
         let (ssh, csh) = if rho > 0.0 {
             (v / rho, u / rho)
@@ -146,7 +147,7 @@ pub fn solve_branches(robot: &Robot, target: &Frame, q_ref: &[f64; DOF]) -> Bran
             let (s3t, c3t) = (sfa * kc + cfa * se, cfa * kc - sfa * se);
             let px2 = a2 + c3t * g.a3 + s3t * g.sd4;
             let py2 = g.c2 * (s3t * g.a3 - c3t * g.sd4);
-            let t2 = shoulder - py2.atan2(px2);
+            let t2 = shoulder - atan2(py2, px2);
             let q123 = [t1 - g.offsets[0], t2 - g.offsets[1], t3 - g.offsets[2]];
             // R_03 RotX(alpha_3) = [RotX(a0) Rz(t1) RotX(a1)] Rz(t2 + c2 t3) [RotX(a2) RotX(a3)]
             // sin/cos of t2 + c2 t3 = shoulder - beta + c2 t3, beta = atan2(py2, px2)
@@ -196,7 +197,7 @@ fn wrist(robot: &Robot, m: &Matrix3<f64>, q123: [f64; 3], q_ref: &[f64; DOF], ou
             * mdh_transform(&j[4].mdh, t5 - g.offsets[4]).r
             * mdh_transform(&j[5].mdh, -g.offsets[5]).r;
         let rest = r45.transpose() * *m;
-        let t6 = rest[(1, 0)].atan2(rest[(0, 0)]);
+        let t6 = atan2(rest[(1, 0)], rest[(0, 0)]);
         let q = [
             wrap(q123[0]),
             wrap(q123[1]),
@@ -215,17 +216,17 @@ fn wrist(robot: &Robot, m: &Matrix3<f64>, q123: [f64; 3], q_ref: &[f64; DOF], ou
         push(t4, if c5 >= 0.0 { 0.0 } else { std::f64::consts::PI });
     } else if hyp < WRIST_NEAR {
         for sign in [1.0, -1.0] {
-            let t5 = (sign * hyp).atan2(c5);
+            let t5 = atan2(sign * hyp, c5);
             let k = s5 * sign;
-            let t4 = (k * m[(1, 2)]).atan2(k * m[(0, 2)]);
+            let t4 = atan2(k * m[(1, 2)], k * m[(0, 2)]);
             push(t4, t5);
         }
     } else {
         // closed form: M[2][0] = s4 sin(t5) cos(t6), M[2][1] = -s4 sin(t5) sin(t6); the flipped
         // wrist is (t4 + pi, -t5, t6 + pi)
-        let t5 = hyp.atan2(c5);
-        let t4 = (s5 * m[(1, 2)]).atan2(s5 * m[(0, 2)]);
-        let t6 = (-s4 * m[(2, 1)]).atan2(s4 * m[(2, 0)]);
+        let t5 = atan2(hyp, c5);
+        let t4 = atan2(s5 * m[(1, 2)], s5 * m[(0, 2)]);
+        let t6 = atan2(-s4 * m[(2, 1)], s4 * m[(2, 0)]);
         let pi = std::f64::consts::PI;
         for (a, b, c) in [(t4, t5, t6), (t4 + pi, -t5, t6 + pi)] {
             if out.len < 8 {
