@@ -40,6 +40,9 @@ pub mod plant;
 pub mod spline;
 pub mod urdf;
 
+#[cfg(test)]
+mod test_util;
+
 pub use error::{Error, Result};
 pub use kinematics::Frame;
 pub use model::{Robot, DOF};

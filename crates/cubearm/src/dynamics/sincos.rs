@@ -108,19 +108,7 @@ pub(crate) fn sin_cos6(x: [f64; 6]) -> ([f64; 6], [f64; 6]) {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// Distance in units in the last place.
-    fn ulps(a: f64, b: f64) -> u64 {
-        let key = |v: f64| {
-            let i = v.to_bits() as i64;
-            if i < 0 {
-                i64::MIN - i
-            } else {
-                i
-            }
-        };
-        key(a).abs_diff(key(b))
-    }
+    use crate::test_util::ulps;
 
     #[test]
     fn within_about_one_ulp_of_libm() {
