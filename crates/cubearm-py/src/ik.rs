@@ -12,28 +12,27 @@ use pyo3::types::PyList;
 /// Poses per task of the flat batch.
 const BLOCK: usize = 64;
 
+/// The error for a malformed pose `i` of `T` (`T` itself when not a batch).
+fn pose_error(py: Python<'_>, batched: bool, i: usize, e: &Error) -> PyErr {
+    let at = if batched {
+        format!("T[{i}]")
+    } else {
+        "T".into()
+    };
+    let msg = e.to_string();
+    input(
+        py,
+        format!("{at}: {}", msg.trim_start_matches("invalid input: ")),
+    )
+}
+
 fn frames(py: Python<'_>, t: &PyReadonlyArrayDyn<'_, f64>) -> PyResult<(Vec<Frame>, bool)> {
     let (ms, batched) = poses(py, "T", t)?;
-    let mut out = Vec::with_capacity(ms.len());
-    for (i, m) in ms.iter().enumerate() {
-        match Frame::from_matrix(m) {
-            Ok(f) => out.push(f),
-            Err(e) => {
-                let at = if batched {
-                    format!("T[{i}]")
-                } else {
-                    "T".into()
-                };
-                return Err(input(
-                    py,
-                    format!(
-                        "{at}: {}",
-                        e.to_string().trim_start_matches("invalid input: ")
-                    ),
-                ));
-            }
-        }
-    }
+    let out = ms
+        .iter()
+        .enumerate()
+        .map(|(i, m)| Frame::from_matrix(m).map_err(|e| pose_error(py, batched, i, &e)))
+        .collect::<PyResult<Vec<_>>>()?;
     Ok((out, batched))
 }
 
@@ -134,13 +133,13 @@ fn ik_batch<'py>(
         // allocation per pose, and the serial part is one copy per block (the per-pose Vecs,
         // the serial pose checks and flattening were a third of a 2-thread batch).
         let r = &robot.inner;
-        type Block = Result<(Vec<f64>, Vec<i64>), (usize, String)>;
+        type Block = Result<(Vec<f64>, Vec<i64>), (usize, Error)>;
         let blocks: Vec<Block> = py.detach(|| {
             map_blocks(ms.len(), BLOCK, |range| {
                 let (mut q, mut index) = (Vec::new(), Vec::new());
                 let mut buf = Vec::with_capacity(16);
                 for i in range {
-                    let f = Frame::from_matrix(&ms[i]).map_err(|e| (i, e.to_string()))?;
+                    let f = Frame::from_matrix(&ms[i]).map_err(|e| (i, e))?;
                     ik_into(r, &f, &refs[i], &mut buf);
                     q.extend(buf.iter().flatten());
                     index.extend(std::iter::repeat_n(i as i64, buf.len()));
@@ -151,17 +150,7 @@ fn ik_batch<'py>(
         let blocks = blocks
             .into_iter()
             .collect::<Result<Vec<_>, _>>()
-            .map_err(|(i, e)| {
-                let at = if batched {
-                    format!("T[{i}]")
-                } else {
-                    "T".into()
-                };
-                input(
-                    py,
-                    format!("{at}: {}", e.trim_start_matches("invalid input: ")),
-                )
-            })?;
+            .map_err(|(i, e)| pose_error(py, batched, i, &e))?;
         let total: usize = blocks.iter().map(|b| b.1.len()).sum();
         let (mut q, mut index) = (Vec::with_capacity(total * DOF), Vec::with_capacity(total));
         for (bq, bi) in &blocks {

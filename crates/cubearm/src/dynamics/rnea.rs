@@ -180,7 +180,7 @@ fn base_acceleration(robot: &Robot, with_gravity: bool) -> [f64; 3] {
 
 /// Adds `F(qd)` to `tau` (N m).
 #[inline(always)]
-fn add_friction(robot: &Robot, qd: &[f64], tau: &mut [f64]) {
+pub(super) fn add_friction(robot: &Robot, qd: &[f64], tau: &mut [f64]) {
     for i in 0..DOF {
         let fr = &robot.joints[i].friction;
         tau[i] += fr.viscous * qd[i] + fr.coulomb * sign(qd[i]);

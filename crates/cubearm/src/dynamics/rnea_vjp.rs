@@ -165,10 +165,9 @@ pub fn rnea_vjp(
         }
     }
     if with_friction {
-        for i in 0..DOF {
-            let fr = &robot.joints[i].friction;
-            out.tau[i] += fr.viscous * qd[i] + fr.coulomb * super::rnea::sign(qd[i]);
-            out.d_qd[i] += c[i] * fr.viscous;
+        super::rnea::add_friction(robot, qd, &mut out.tau);
+        for ((d, ci), j) in out.d_qd.iter_mut().zip(c).zip(&robot.joints) {
+            *d += ci * j.friction.viscous;
         }
     }
     out

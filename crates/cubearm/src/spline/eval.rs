@@ -83,16 +83,24 @@ impl Spline {
             self.joints(),
             "out must have one entry per joint"
         );
-        match self.at(t) {
-            At::Nan => out.fill(f64::NAN),
+        self.each_joint(self.at(t), order, |j, v| out[j] = v);
+    }
+
+    /// `put(j, d^order/dt^order of joint j)` for every joint at the located time `at`: NaN for
+    /// NaN, at rest outside `[0, T]`, the cubic inside (its basis computed once for all joints).
+    #[inline]
+    fn each_joint(&self, at: At, order: usize, mut put: impl FnMut(usize, f64)) {
+        match at {
+            At::Nan => (0..self.joints()).for_each(|j| put(j, f64::NAN)),
             At::Rest(k) => {
-                for (j, o) in out.iter_mut().enumerate() {
-                    *o = if order == 0 { self.q[(k, j)] } else { 0.0 };
+                for j in 0..self.joints() {
+                    put(j, if order == 0 { self.q[(k, j)] } else { 0.0 });
                 }
             }
             At::Inside(i, s) => {
-                for (j, o) in out.iter_mut().enumerate() {
-                    *o = self.value(i, j, s, order);
+                let b = basis(order, s, self.h[i]);
+                for j in 0..self.joints() {
+                    put(j, self.combine(&b, i, j));
                 }
             }
         }
@@ -140,18 +148,7 @@ impl Spline {
             // one interval search per time for all four orders
             let at = self.at(t);
             for (order, m) in mats.iter_mut().enumerate() {
-                let b = match at {
-                    At::Inside(i, s) => basis(order, s, self.h[i]),
-                    _ => [0.0; 4],
-                };
-                for j in 0..nj {
-                    m[(r, j)] = match at {
-                        At::Nan => f64::NAN,
-                        At::Rest(k) if order == 0 => self.q[(k, j)],
-                        At::Rest(_) => 0.0,
-                        At::Inside(i, _) => self.combine(&b, i, j),
-                    };
-                }
+                self.each_joint(at, order, |j, v| m[(r, j)] = v);
             }
         }
         let [position, velocity, acceleration, jerk] = mats;
