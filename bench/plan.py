@@ -54,6 +54,7 @@ from cubearm.plan import H_MAX, H_MIN, Limits, _balanced, _initial_h
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
 from _blas import single_threaded_blas  # noqa: E402
+from _via_sets import random_walk  # noqa: E402
 
 SIZES = (3, 5, 8, 16, 32, 64)
 SEED = 20240611
@@ -227,21 +228,10 @@ class Baseline:
 
 # -- via-point sets --------------------------------------------------------------------------------
 
-def via_set(robot: cubearm.Robot, n: int, rng: np.random.Generator) -> np.ndarray:
-    """A random walk inside the joint ranges (10 % margin), steps N(0, 0.4 rad) per joint."""
-    lo, hi = robot.q_min, robot.q_max
-    margin = 0.1 * (hi - lo)
-    via = np.zeros((n, 6))
-    via[0] = rng.uniform(lo + margin, hi - margin)
-    for k in range(1, n):
-        via[k] = np.clip(via[k - 1] + rng.normal(0.0, 0.4, 6), lo + margin, hi - margin)
-    return via
-
-
 def feasible_set(robot: cubearm.Robot, n: int, rng: np.random.Generator) -> tuple[np.ndarray, int]:
     """The first set from ``rng`` that cubearm.plan solves (and how many draws were skipped)."""
     for skipped in range(50):
-        via = via_set(robot, n, rng)
+        via = random_walk(robot, n, rng)
         try:
             cubearm.plan(robot, via, current_limit=CURRENT_LIMIT)
             return via, skipped

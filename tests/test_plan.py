@@ -22,6 +22,7 @@ from hypothesis import strategies as st
 
 import cubearm
 from _blas import single_threaded_blas
+from _via_sets import random_walk
 from cubearm import InputError, PlanningError, _native
 from cubearm.plan import Limits, Trajectory
 
@@ -416,24 +417,12 @@ def test_slowdown_current_matches_the_slowed_trajectory(example: Trajectory) -> 
                 assert got <= limit + 1e-9, (limit, c, got, direct)
 
 
-def random_walk(seed: int) -> np.ndarray:
-    """bench/plan.py's via sets: a random walk inside the joint ranges (10% margin)."""
-    rng = np.random.default_rng(seed)
-    n = int(rng.integers(4, 12))
-    lo, hi = R.q_min, R.q_max
-    margin = 0.1 * (hi - lo)
-    via = np.zeros((n, 6))
-    via[0] = rng.uniform(lo + margin, hi - margin)
-    for k in range(1, n):
-        via[k] = np.clip(via[k - 1] + rng.normal(0.0, 0.4, 6), lo + margin, hi - margin)
-    return via
-
-
 def test_a_stalled_candidates_run_is_restarted() -> None:
-    """Seed 59 (10 via-points): SLSQP on the paper's candidate rows reaches the iteration limit
+    """Seed 59 (10 via-points, bench/plan.py's kind of set): SLSQP on the paper's candidate rows reaches the iteration limit
     (the rows jump when t*_i switches candidate); the restart from there converges, to an
     objective below the dense mode's (whose rows are never weaker), and the result passes."""
-    via = random_walk(59)
+    rng = np.random.default_rng(59)
+    via = random_walk(R, int(rng.integers(4, 12)), rng)
     t = cubearm.plan(R, via)
     assert t.stats["current_mode"] == "candidates (restarted)"
     assert t.stats["iterations_all_attempts"] > t.stats["iterations"]

@@ -514,12 +514,13 @@ def _current_after_slowdown(traj: Trajectory, c_min: float, limit: float) -> "Ca
     d = r.rnea(q, v, a) - g - fv - fc
     gear = r.actuator("gear_ratio")
     kb, km, igap = r.actuator("kb") * gear, r.actuator("km") / gear, r.actuator("igap").sum()
+    hold = fc + g  # the torque that does not change with c
     s = 1.0 / c_min
-    bound = igap + (kb * np.abs(v)).sum(axis=1) * s + (km * (np.abs(d) * s * s + np.abs(fv) * s + np.abs(fc + g))).sum(axis=1)
+    bound = igap + (kb * np.abs(v)).sum(axis=1) * s + (km * (np.abs(d) * s * s + np.abs(fv) * s + np.abs(hold))).sum(axis=1)
     keep = bound > limit
     keep[int(np.argmax(bound))] = True
     kv = (kb * np.abs(v[keep])).sum(axis=1)
-    d, fv, hold = d[keep], fv[keep], fc[keep] + g[keep]  # hold: the c-independent torque
+    d, fv, hold = d[keep], fv[keep], hold[keep]
 
     def worst(c: float) -> float:
         tau = d / c**2 + fv / c + hold
