@@ -155,6 +155,16 @@ class PowerCubeBus:
         self.log.tx(t, frame)
         return t
 
+    def _frame_of(self, msg: can.Message, t: int) -> Frame:
+        """The frame of a received message (received at ``t``, ns); an error frame is logged
+        and raises CanError."""
+        frame = Frame(msg.arbitration_id & 0x7FF, bytes(msg.data[: msg.dlc]))
+        if msg.is_error_frame:
+            self.log.rx(t, frame, "error frame")
+            self.log.flush()
+            raise CanError(f"bus error: error frame received ({frame})")
+        return frame
+
     def _recv(self, timeout: float) -> tuple[Frame, int, bool] | None:
         """The next frame from the bus: (frame, time, is ours). Error frames raise CanError."""
         assert self.bus is not None
@@ -166,11 +176,7 @@ class PowerCubeBus:
         if msg is None:
             return None
         t = self.clock.now_ns()
-        frame = Frame(msg.arbitration_id & 0x7FF, bytes(msg.data[: msg.dlc]))
-        if msg.is_error_frame:
-            self.log.rx(t, frame, "error frame")
-            self.log.flush()
-            raise CanError(f"bus error: error frame received ({frame})")
+        frame = self._frame_of(msg, t)
         if msg.is_extended_id or msg.is_remote_frame:
             self.log.rx(t, frame, "skipped: not a PowerCube frame")
             self.skipped += 1
@@ -192,11 +198,7 @@ class PowerCubeBus:
             if msg is None:
                 return
             t = self.clock.now_ns()
-            frame = Frame(msg.arbitration_id & 0x7FF, bytes(msg.data[: msg.dlc]))
-            if msg.is_error_frame:
-                self.log.rx(t, frame, "error frame")
-                self.log.flush()
-                raise CanError(f"bus error: error frame received ({frame})")
+            frame = self._frame_of(msg, t)
             self.log.rx(t, frame, "stale: skipped")
             self.skipped += 1
             _log.debug("stale frame skipped: %s", P.describe(frame))
