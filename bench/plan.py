@@ -13,7 +13,10 @@ seed, every constraint on, current limit 25 A) it prints
       paper's candidate method with torques from ``Robot.rnea`` in one batch call), SciPy SLSQP
       with finite-difference gradients (SciPy's default ``2-point``), same start, bounds, scaling
       and tolerances; its solve time, iterations, objective, and the ratios to cubearm;
-  (c) cubearm with trust-constr against SLSQP (objective before repair, time).
+  (c) cubearm with trust-constr against SLSQP (objective before repair, time);
+  (d) the planning peers on the same via sets (bench/plan_peers.py, no current limit): cubearm
+      near time-optimal and at the paper's weights against Ruckig rest-to-rest, TOPP-RA along
+      the spline and the direct-transcription optimum, with the issue's quality targets.
 
 Before timing, the baseline's objective and constraints are checked against
 ``PlanProblem.evaluate`` at random h (they must agree to 1e-9), so both solve the same problem.
@@ -29,7 +32,7 @@ OpenBLAS thread count alone (the OPENBLAS_NUM_THREADS / OMP_NUM_THREADS values a
 printed); ``--blas-threads 1`` sets every loaded OpenBLAS to one thread while timing (as
 threadpoolctl would), which matters a lot on a busy machine. Options: ``--repeats N`` (default
 5), ``--sizes 3,5,8`` (a subset), ``--no-trust-constr``, ``--trust-constr-max N`` (largest via count
-for (c), default 16).
+for (c), default 16), ``--no-peers``, ``--peers-max N`` (largest via count for (d), default 16).
 """
 
 from __future__ import annotations
@@ -53,7 +56,9 @@ from cubearm import PlanningError, _native
 from cubearm.plan import H_MAX, H_MIN, Limits, _balanced, _initial_h
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _blas import single_threaded_blas  # noqa: E402
+from plan_peers import report as peers_report  # noqa: E402
 from _via_sets import random_walk  # noqa: E402
 
 SIZES = (3, 5, 8, 16, 32, 64)
@@ -258,6 +263,9 @@ def main() -> int:
     ap.add_argument("--no-trust-constr", action="store_true")
     ap.add_argument("--trust-constr-max", type=int, default=16,
                     help="largest via count for the trust-constr comparison (it is slow: minutes at 16)")
+    ap.add_argument("--no-peers", action="store_true")
+    ap.add_argument("--peers-max", type=int, default=16,
+                    help="largest via count for the peers (the direct-transcription solve takes seconds)")
     args = ap.parse_args()
     sizes = [int(x) for x in args.sizes.split(",")]
     env = ", ".join(f"{k}={os.environ.get(k, '(unset)')}" for k in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS"))
@@ -364,6 +372,10 @@ def main() -> int:
                 fo = c.stats["objective_before_repair"]
                 print(f"{n:4d} {ms(res[n]['solve'])} {ms(c.stats['solve_time_s'])} {c.stats['iterations']:5d} "
                       f"{fo:12.4f} {fo / res[n]['obj'] - 1:15.2e}")
+
+        if not args.no_peers:
+            print("\n(d) the planning peers on the same via sets (bench/plan_peers.py)", end="")
+            failed += peers_report(robot, [sets[n][0] for n in sizes if n <= args.peers_max])
 
     # -- targets ---------------------------------------------------------------------------------
     print("\ntargets:")

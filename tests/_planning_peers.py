@@ -374,8 +374,10 @@ def direct_transcription(via_points: Any, limits: Any, pieces: int = 24, kT: flo
         pieces: equal pieces of constant jerk per segment (>= 1; the issue asks >= 24).
         kT, kJ: ``None`` (default) minimises the duration; a number minimises
             ``kT * J * T + kJ * sum_j int jerk_j^2 dt`` (cubearm's objective).
-        start_scales: one IPOPT solve from Ruckig's rest-to-rest durations times each; the best
-            solve that IPOPT calls a success is returned (else the best objective).
+        start_scales: one IPOPT solve from Ruckig's rest-to-rest durations times each (for the
+            weighted objective, times the uniform slow-down that balances it on Ruckig's
+            trajectory, c = (5 kJ S / (kT J T))^(1/6), S its int jerk^2); the best solve that
+            IPOPT calls a success is returned (else the best objective).
         t_min, t_max: bounds of each segment's duration, s.
 
     Returns:
@@ -391,14 +393,18 @@ def direct_transcription(via_points: Any, limits: Any, pieces: int = 24, kT: flo
     J = via.shape[1]
     cT, cJ = (1.0, 0.0) if kT is None else (kT * J, kJ)
     prob = _DT(via, limits, pieces, cT, cJ, t_min, t_max)
+    c = 1.0
+    if kT is not None and kJ > 0:
+        rr = ruckig_rest_to_rest(via, limits)
+        c = (5 * kJ * rr.squared_jerk.sum() / (kT * J * rr.duration)) ** (1 / 6)
     best: tuple[Array, str, bool, float] | None = None
     starts, solve_time = [], 0.0
-    for s in start_scales:
+    for s in (c * x for x in start_scales):
         x0 = prob.start(s)
         t0 = time.perf_counter()
         x, status, ok, f = prob.solve(x0)
         solve_time += time.perf_counter() - t0
-        starts.append((s, status, f))
+        starts.append((float(s), status, f))
         if best is None or (ok, -f) > (best[2], -best[3]):
             best = (x, status, ok, f)
     assert best is not None
@@ -408,3 +414,29 @@ def direct_transcription(via_points: Any, limits: Any, pieces: int = 24, kT: flo
     sq = np.asarray(prob.sq(x, prob.par)).ravel()
     return DTResult(float(T.sum()), T, np.concatenate([[0.0], np.cumsum(T)]), f, sq, traj, status, ok,
                     starts, solve_time, time.perf_counter() - w0, pieces)
+
+
+# -- one bench row per via set ----------------------------------------------------------------------
+
+def peer_row(via_points: Any, limits: Any, pieces: int = 24, weights: tuple[float, float] | None = (10.0, 1.0),
+             start_scales: tuple[float, ...] = START_SCALES) -> dict[str, Any]:
+    """Every peer on one via set (rad). Keys: ``ruckig_duration`` (s), ``ruckig_time_s``,
+    ``ruckig_squared_jerk`` (sum over joints of int jerk^2, rad^2/s^5); ``toppra_duration``,
+    ``toppra_time_s``, ``toppra_jerk_ratio``; ``dt_duration``, ``dt_time_s`` (wall: building,
+    starts, IPOPT), ``dt_solve_time_s`` (IPOPT), ``dt_status``, ``dt_squared_jerk``; with
+    ``weights`` = (kT, kJ) also the weighted DT optimum: ``dtw_objective``, ``dtw_duration``,
+    ``dtw_time_s``, ``dtw_status``."""
+    via = _via(via_points)
+    rr = ruckig_rest_to_rest(via, limits)
+    tp = toppra_spline(via, limits)
+    dt = direct_transcription(via, limits, pieces=pieces, start_scales=start_scales)
+    row: dict[str, Any] = {
+        "via": len(via), "ruckig_duration": rr.duration, "ruckig_time_s": rr.compute_time_s,
+        "ruckig_squared_jerk": float(rr.squared_jerk.sum()),
+        "toppra_duration": tp.duration, "toppra_time_s": tp.compute_time_s, "toppra_jerk_ratio": tp.jerk_ratio,
+        "dt_duration": dt.duration, "dt_time_s": dt.wall_time_s, "dt_solve_time_s": dt.solve_time_s,
+        "dt_status": dt.status, "dt_squared_jerk": float(dt.squared_jerk.sum())}
+    if weights is not None:
+        w = direct_transcription(via, limits, pieces=pieces, kT=weights[0], kJ=weights[1], start_scales=start_scales)
+        row.update(dtw_objective=w.objective, dtw_duration=w.duration, dtw_time_s=w.wall_time_s, dtw_status=w.status)
+    return row

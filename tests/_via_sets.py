@@ -17,3 +17,11 @@ def random_walk(robot: cubearm.Robot, n: int, rng: np.random.Generator) -> np.nd
     for k in range(1, n):
         via[k] = np.clip(via[k - 1] + rng.normal(0.0, 0.4, 6), lo + margin, hi - margin)
     return via
+
+
+def uniform(robot: cubearm.Robot, n: int, rng: np.random.Generator) -> np.ndarray:
+    """n via-points (rad), each drawn uniformly inside the joint ranges (10 % margin): long
+    moves, where the velocity limit binds and stopping at a via-point costs little."""
+    lo, hi = robot.q_min, robot.q_max
+    margin = 0.1 * (hi - lo)
+    return rng.uniform(lo + margin, hi - margin, (n, len(lo)))

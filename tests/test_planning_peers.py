@@ -21,6 +21,8 @@ via-point stop or a lost phase costs far more).
 
 from __future__ import annotations
 
+from typing import Callable
+
 import numpy as np
 import pytest
 from scipy.optimize import minimize_scalar
@@ -28,7 +30,7 @@ from scipy.optimize import minimize_scalar
 import cubearm
 from _planning_peers import (PwcjTrajectory, check_pwcj, direct_transcription, ruckig_rest_to_rest,
                              ruckig_segment, toppra_spline)
-from _via_sets import random_walk
+from _via_sets import random_walk, uniform
 from cubearm.plan import Limits
 
 R = cubearm.Robot.powercube6()
@@ -134,18 +136,19 @@ def test_a_reversal_stops_at_the_via_point() -> None:
     assert_meets_every_limit(dt, via, lim)
 
 
-def test_random_sets_no_longer_than_ruckig_rest_to_rest_and_feasible() -> None:
-    rng = np.random.default_rng(20240611)
-    for n in (4, 6):
-        via = random_walk(R, n, rng)
-        dt = direct_transcription(via, LIM)
-        rr = ruckig_rest_to_rest(via, LIM)
-        assert dt.success, dt.status
-        assert dt.duration < rr.duration
-        assert_meets_every_limit(dt, via, LIM)
-        # every start that IPOPT solved found the same optimum (a lost start would show here)
-        solved = [f for _, st, f in dt.starts if st == "Solve_Succeeded"]
-        assert len(solved) >= 2 and max(solved) - min(solved) <= 1e-6 * dt.duration, dt.starts
+@pytest.mark.parametrize("draw,n", [(random_walk, 4), (random_walk, 6), (uniform, 5)])
+def test_random_sets_no_longer_than_ruckig_rest_to_rest_and_feasible(draw: Callable[..., np.ndarray], n: int) -> None:
+    """Short moves (random walks) and long ones (uniform in the ranges: velocity-limited, near the
+    position limits)."""
+    via = draw(R, n, np.random.default_rng(20240611 + n))
+    dt = direct_transcription(via, LIM)
+    rr = ruckig_rest_to_rest(via, LIM)
+    assert dt.success, dt.status
+    assert dt.duration < rr.duration
+    assert_meets_every_limit(dt, via, LIM)
+    # every start that IPOPT solved found the same optimum (a lost start would show here)
+    solved = [f for _, st, f in dt.starts if st == "Solve_Succeeded"]
+    assert len(solved) >= 2 and max(solved) - min(solved) <= 1e-6 * dt.duration, dt.starts
 
 
 def test_weighted_objective_is_its_own_optimum() -> None:
