@@ -20,7 +20,9 @@ from .errors import (
     ModelError,
     PlanningError,
 )
-from .plan import Limits, Trajectory, plan
+from .limits import Limits
+from .plan import plan
+from .trajectory import Trajectory
 from .robot import IkStatus, Robot, builtin_names, builtin_toml
 from .collision import Box, CollisionCheck, Contact, check_collisions, obb_intersect  # noqa: E402
 from .errors import CollisionError  # noqa: E402

@@ -194,7 +194,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
 def cmd_run(args: argparse.Namespace) -> int:
     from .can import FrameLog, PowerCubeBus, open_bus, run_on_bus, simulated_bus
     from .control import design_gains
-    from .plan import Trajectory
+    from .trajectory import Trajectory
 
     try:
         text = Path(args.trajectory).read_text(encoding="utf-8")

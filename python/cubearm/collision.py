@@ -32,7 +32,7 @@ from .errors import InputError
 from .pose import rpy_to_matrix
 
 if TYPE_CHECKING:  # pragma: no cover
-    from .plan import Trajectory
+    from .trajectory import Trajectory
     from .robot import Robot
 
 Array = NDArray[np.float64]

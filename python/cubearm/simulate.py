@@ -20,7 +20,7 @@ from . import _native
 from ._io import write_atomic
 from .control import PAPER_PERIOD, PAPER_POLES, design_gains
 from .errors import InputError
-from .plan import Trajectory
+from .trajectory import Trajectory
 
 Array = NDArray[np.float64]
 

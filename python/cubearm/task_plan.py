@@ -20,7 +20,8 @@ from numpy.typing import NDArray
 
 from .collision import Box, CollisionCheck, Contact, check_collisions
 from .errors import PlanningError
-from .plan import Trajectory, plan
+from .plan import plan
+from .trajectory import Trajectory
 from .robot import Robot
 from .task import Target, Task
 

@@ -11,7 +11,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from ._png import save  # noqa: E402
-from ..plan import Trajectory  # noqa: E402
+from ..trajectory import Trajectory  # noqa: E402
 
 
 def fig2(traj: Trajectory, path: str | Path, title: str = "") -> Path:

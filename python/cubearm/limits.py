@@ -1,0 +1,67 @@
+"""Per-joint limits a trajectory is planned and checked under, SI units."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Mapping
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .errors import InputError
+from .robot import Robot
+
+Array = NDArray[np.float64]
+
+LIMIT_KEYS = ("velocity", "acceleration", "jerk", "position")
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Per-joint limits used by the planner, SI units.
+
+    Attributes:
+        velocity: (6,) rad/s. acceleration: (6,) rad/s^2. jerk: (6,) rad/s^3.
+        position: (6, 2) rad, min and max per joint.
+    """
+
+    velocity: Array
+    acceleration: Array
+    jerk: Array
+    position: Array
+
+    @classmethod
+    def from_robot(cls, robot: Robot, overrides: Mapping[str, ArrayLike] | None = None) -> "Limits":
+        """The robot file's limits, with ``overrides`` (keys ``velocity``, ``acceleration``,
+        ``jerk``: (6,); ``position``: (6, 2)) replacing them."""
+        values: dict[str, Array] = {
+            "velocity": robot.actuator("max_velocity"),
+            "acceleration": robot.actuator("max_acceleration"),
+            "jerk": robot.actuator("max_jerk"),
+            "position": np.stack([robot.q_min, robot.q_max], axis=1),
+        }
+        for k, v in (overrides or {}).items():
+            if k not in LIMIT_KEYS:
+                raise InputError(f"limits: unknown key {k!r}; known keys: {', '.join(LIMIT_KEYS)}")
+            a = np.asarray(v, dtype=np.float64)
+            want = (6, 2) if k == "position" else (6,)
+            if a.shape != want:
+                raise InputError(f"limits[{k!r}]: expected shape {want}, got {a.shape}")
+            values[k] = a
+        for k in ("velocity", "acceleration", "jerk"):
+            a = values[k]
+            for j in range(6):
+                if not (np.isfinite(a[j]) and a[j] > 0):
+                    raise InputError(f"limits[{k!r}]: joint {j + 1} must be finite and > 0, got {a[j]}")
+        p = values["position"]
+        for j in range(6):
+            if not (np.all(np.isfinite(p[j])) and p[j, 0] < p[j, 1]):
+                raise InputError(f"limits['position']: joint {j + 1} needs finite min < max, got {p[j].tolist()}")
+        return cls(**values)
+
+    def native(self) -> tuple[list[float], ...]:
+        return (self.velocity.tolist(), self.acceleration.tolist(), self.jerk.tolist(),
+                self.position[:, 0].tolist(), self.position[:, 1].tolist())
+
+
+__all__ = ["Limits", "LIMIT_KEYS"]
