@@ -295,6 +295,10 @@ def build_parser() -> argparse.ArgumentParser:
     d = sub.add_parser("demo", parents=[common], help="the paper's arm and task end to end; report in --out")
     d.add_argument("--out", default="out", help="output folder (default out/)")
     d.set_defaults(func=cmd_demo)
+
+    from .batch.cli import add_parser as batch_parser
+
+    batch_parser(sub)
     return p
 
 

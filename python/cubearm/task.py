@@ -138,8 +138,11 @@ def _numbers(origin: str, key: str, v: Any, n: int | None = None) -> np.ndarray:
     return a
 
 
-def parse_task(text: str, origin: str = "<string>", base: Path | None = None) -> Task:
-    """Parses task-file text; ``base`` is the folder relative robot paths start from."""
+def parse_task(text: str, origin: str = "<string>", base: Path | None = None, robot: Robot | None = None) -> Task:
+    """Parses task-file text; ``base`` is the folder relative robot paths start from.
+
+    ``robot`` is the arm to use instead of loading ``task.robot`` (a batch worker on another
+    machine gets the robot file's text, not the file)."""
     try:
         d = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
@@ -157,7 +160,9 @@ def parse_task(text: str, origin: str = "<string>", base: Path | None = None) ->
             raise TaskError(f"{origin}: task.{k}: unknown key; known: {', '.join(head_keys)}")
     name = str(head.get("name", Path(origin).stem))
     robot_ref = str(head.get("robot", "powercube6"))
-    if robot_ref in builtin_names():
+    if robot is not None:
+        pass
+    elif robot_ref in builtin_names():
         robot = Robot.builtin(robot_ref)
     else:
         p = Path(robot_ref)

@@ -12,6 +12,7 @@ checked for collisions with a step that misses nothing between samples
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -94,6 +95,9 @@ class Plan:
         choices: per Cartesian target, how its solution was chosen (empty for a joint task).
         collision: the collision check along the whole trajectory.
         environment: the environment boxes.
+        timings: wall time of each stage, s: ``ik_s`` (start and via-point checks, IK and the
+            choice of solutions), ``plan_s`` (:func:`cubearm.plan`) and ``collision_s`` (the
+            check along the trajectory; 0 when it is off).
     """
 
     task: Task
@@ -103,6 +107,7 @@ class Plan:
     choices: list[TargetChoice] = field(default_factory=list)
     collision: CollisionCheck | None = None
     environment: list[Box] = field(default_factory=list)
+    timings: dict[str, float] = field(default_factory=dict)
 
     @property
     def ok(self) -> bool:
@@ -179,6 +184,7 @@ def plan_task(robot: Robot | None, task: Task, **planner: Any) -> Plan:
             the message), unless the task's ``collision_check`` is ``"warn"`` or ``"off"``.
         PlanningError: the planner found no trajectory within the limits.
     """
+    t0 = time.perf_counter()
     r = task.robot if robot is None else robot
     env, margin = list(task.environment), float(task.margin)
     choices: list[TargetChoice] = []
@@ -219,11 +225,15 @@ def plan_task(robot: Robot | None, task: Task, **planner: Any) -> Plan:
                                   target=k, name=f"via-point {k}", reason="in_collision", pairs=[pairs],
                                   solutions=vias[k][None])
     settings = {**task.planner, **planner}
+    t1 = time.perf_counter()
     traj = plan(r, vias, **settings)
-    result = Plan(task=task, robot=r, via_points=vias, trajectory=traj, choices=choices, environment=env)
+    t2 = time.perf_counter()
+    result = Plan(task=task, robot=r, via_points=vias, trajectory=traj, choices=choices, environment=env,
+                  timings={"ik_s": t1 - t0, "plan_s": t2 - t1, "collision_s": 0.0})
     if task.collision_check == "off":
         return result
     result.collision = check_collisions(traj, env, margin)
+    result.timings["collision_s"] = time.perf_counter() - t2
     if not result.collision.ok and task.collision_check == "error":
         c = result.collision
         assert c.t is not None and c.q is not None
