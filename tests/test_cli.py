@@ -112,10 +112,12 @@ def test_demo_writes_the_report(tmp_path: Path) -> None:
               "run_powercube.csv"):
         assert (out / f).stat().st_size > 0, f
     html = (out / "report.html").read_text()
-    assert html.count("data:image/png;base64,") == 5
+    import re
+    assert len(re.findall(r"<img alt='[^']*' src='data:image/png;base64,", html)) == 5
+    # the interactive 3D view, with plotly's bundle inline (tests/test_view3d.py runs it in Chromium)
+    assert html.count('id="cubearm-view3d"') == 1 and not re.search(r"<script[^>]+src=", html)
     assert "Collision check along the trajectory" in report and "Passed:" in report
     # the tracking figures the report states are the paper's bounds
-    import re
     pos = re.search(r"\| max abs position error \(rad\) \| (.*) \| < 0.02 \|", report)
     assert pos is not None
     assert max(float(v) for v in pos.group(1).split(" | ")) < 0.02

@@ -132,10 +132,14 @@ def cmd_plan(args: argparse.Namespace) -> int:
     from .task import load_task
     from .task_plan import plan_task
 
+    from .progress import bar
+    from .report.plan_report import write_plan_report
+
     task = load_task(args.task)
     t0 = time.perf_counter()
-    # joint or Cartesian: IK (Cartesian), via-point and trajectory collision checks, the planner
-    result = plan_task(task.robot, task)
+    with bar(f"planning {task.name}", None, args.quiet):
+        # joint or Cartesian: IK (Cartesian), via-point and trajectory collision checks, the planner
+        result = plan_task(task.robot, task)
     traj = result.trajectory
     via = result.via_points
     at = args.fig1_at
@@ -156,6 +160,8 @@ def cmd_plan(args: argparse.Namespace) -> int:
          title=f"{task.name}: via-point {k}{' (start)' if k == 0 else ''}, q = "
                f"{np.degrees(via[k]).round(1).tolist()} deg")
     check = traj.check(1000.0)
+    with bar("writing the report (3D view)", None, args.quiet):
+        write_plan_report(out, result, check)
     coll = result.collision
     summary = {
         "task": task.name, "robot": task.robot.name, "duration_s": traj.duration, "objective": traj.objective,
@@ -169,7 +175,8 @@ def cmd_plan(args: argparse.Namespace) -> int:
             "ok": coll.ok, "margin_m": coll.margin, "samples": coll.samples, "step_s": coll.step,
             "t_s": coll.t, "pair": None if coll.pair is None else str(coll.pair),
             "environment_boxes": len(result.environment)},
-        "files": [str(out / n) for n in ("trajectory.csv", "trajectory.json", "fig2.png", "fig1.png")],
+        "files": [str(out / n) for n in ("trajectory.csv", "trajectory.json", "fig2.png", "fig1.png", "report.md",
+                                         "report.html")],
     }
     if coll is not None and not coll.ok:
         print(f"cubearm: warning: {coll}", file=sys.stderr)
@@ -223,7 +230,7 @@ def cmd_run(args: argparse.Namespace) -> int:
 def cmd_demo(args: argparse.Namespace) -> int:
     from .demo import run_demo
 
-    return run_demo(Path(args.out), robot_name=args.robot)
+    return run_demo(Path(args.out), robot_name=args.robot, quiet=args.quiet)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -268,6 +275,7 @@ def build_parser() -> argparse.ArgumentParser:
     pl.add_argument("--json", action="store_true", help="JSON summary")
     pl.add_argument("--fig1-at", default="start", metavar="WHICH",
                     help="configuration drawn in fig1.png: 'start' (default) or a via-point number")
+    pl.add_argument("--quiet", action="store_true", help="no progress display")
     pl.set_defaults(func=cmd_plan)
 
     rn = sub.add_parser("run", parents=[common], help="track a planned trajectory over the CAN bus (or simulated modules)")
@@ -294,6 +302,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     d = sub.add_parser("demo", parents=[common], help="the paper's arm and task end to end; report in --out")
     d.add_argument("--out", default="out", help="output folder (default out/)")
+    d.add_argument("--quiet", action="store_true", help="no progress bar")
     d.set_defaults(func=cmd_demo)
 
     from .batch.cli import add_parser as batch_parser

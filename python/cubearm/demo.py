@@ -5,7 +5,8 @@ targets -> closed-form IK -> collision-free, nearest valid solutions -> time-jer
 (kT = 10, kJ = 1, 25 A) -> collision check along the trajectory -> dense check of every limit
 -> controller design (T = 16.4 ms, poles -8, -10)
 -> tracking on the ideal plant from a -90 deg error (Fig. 3) and on the simulated PowerCube arm
-(Figs. 4, 5) -> report.md and report.html with Figures 2-5. Each stage prints its timing.
+(Figs. 4, 5) -> report.md and report.html with Figures 1-5 and the interactive 3D view of the
+motion. Each stage prints its timing; on a terminal a progress bar (stderr) shows the stage.
 """
 
 from __future__ import annotations
@@ -16,16 +17,19 @@ from typing import Any, Callable, TypeVar
 
 import numpy as np
 
+from .progress import Stages, stages
 from .robot import Robot
 
 T = TypeVar("T")
 
+#: The demo's stages (for the progress bar).
+STAGES = 9
 
 
-def _step(name: str, f: Callable[[], T], timings: list[tuple[str, float]]) -> T:
-    t0 = time.perf_counter()
-    out = f()
-    dt = time.perf_counter() - t0
+def _step(name: str, f: Callable[[], T], timings: list[tuple[str, float]], st: Stages) -> T:
+    with st.stage(name):
+        out = f()
+    dt = st.timings[-1][1]
     timings.append((name, dt))
     print(f"  {name:<58} {1e3 * dt:9.1f} ms", flush=True)
     return out
@@ -35,13 +39,20 @@ def _fmt(a: Any, p: int = 4) -> str:
     return np.array2string(np.asarray(a, dtype=float) + 0.0, precision=p, separator=", ", suppress_small=True)
 
 
-def run_demo(out: Path, robot_name: str = "powercube6") -> int:
-    """Runs the demo and writes the report into ``out``; returns the exit status."""
+def run_demo(out: Path, robot_name: str = "powercube6", quiet: bool = False) -> int:
+    """Runs the demo and writes the report into ``out``; returns the exit status. ``quiet``: no
+    progress bar (there is none when stderr is not a terminal either)."""
+    with stages(STAGES, quiet) as st:
+        return _run(out, robot_name, st)
+
+
+def _run(out: Path, robot_name: str, st: Stages) -> int:
     from .control import PAPER_PERIOD, PAPER_POLES, design_gains
     from .plan import plan
     from .report.document import write_report
     from .report.fig2 import fig2
     from .report.tracking import fig3, fig4, fig5
+    from .report.view3d import view3d_html
     from .simulate import simulate
     from ._io import write_atomic
 
@@ -54,19 +65,19 @@ def run_demo(out: Path, robot_name: str = "powercube6") -> int:
     timings: list[tuple[str, float]] = []
     t_all = time.perf_counter()
     print(f"cubearm demo -> {out}/")
-    robot = _step(f"load the arm ({robot_name})", lambda: Robot.load(robot_name), timings)
+    robot = _step(f"load the arm ({robot_name})", lambda: Robot.load(robot_name), timings, st)
     text = files("cubearm").joinpath("tasks/pick_place.toml").read_text(encoding="utf-8")
-    task = _step("load the pick-and-place task (Cartesian targets)", lambda: parse_task(text, "pick_place.toml"), timings)
+    task = _step("load the pick-and-place task (Cartesian targets)", lambda: parse_task(text, "pick_place.toml"), timings, st)
     planned = _step("targets -> IK -> collision-free nearest -> plan -> collision check",
-                    lambda: plan_task(robot, task), timings)
+                    lambda: plan_task(robot, task), timings, st)
     traj, via = planned.trajectory, planned.via_points
     poses = robot.fk(via)
-    check = _step("dense check of every limit at 1 kHz", lambda: traj.check(1000.0), timings)
-    gains = _step("controller: discrete pole placement", lambda: design_gains(PAPER_PERIOD, PAPER_POLES), timings)
+    check = _step("dense check of every limit at 1 kHz", lambda: traj.check(1000.0), timings, st)
+    gains = _step("controller: discrete pole placement", lambda: design_gains(PAPER_PERIOD, PAPER_POLES), timings, st)
     offset = np.zeros(6)
     offset[1] = np.radians(-90.0)
-    ideal = _step("track on the ideal plant from -90 deg on joint 2", lambda: simulate(traj, "ideal", initial_offset=offset), timings)
-    pc = _step("track on the simulated PowerCube arm", lambda: simulate(traj, "powercube", seed=0), timings)
+    ideal = _step("track on the ideal plant from -90 deg on joint 2", lambda: simulate(traj, "ideal", initial_offset=offset), timings, st)
+    pc = _step("track on the simulated PowerCube arm", lambda: simulate(traj, "powercube", seed=0), timings, st)
     out.mkdir(parents=True, exist_ok=True)
 
     def figures() -> None:
@@ -79,7 +90,9 @@ def run_demo(out: Path, robot_name: str = "powercube6") -> int:
         write_atomic(out / "trajectory.json", traj.to_json())
         pc.to_csv(str(out / "run_powercube.csv"))
 
-    _step("Figures 1-5, trajectory and run files", figures, timings)
+    _step("Figures 1-5, trajectory and run files", figures, timings, st)
+    view = _step("interactive 3D view of the motion", lambda: view3d_html(
+        traj, planned.environment, planned.collision, title=f"{task.name}: {traj.duration:.2f} s"), timings, st)
 
     e_pos, e_vel = pc.max_errors_after(0.2)
     e2 = ideal.errors()[0][:, 1]
@@ -142,6 +155,11 @@ def run_demo(out: Path, robot_name: str = "powercube6") -> int:
            "| max abs velocity error (rad/s) | " + " | ".join(f"{v:.4f}" for v in e_vel) + " | < 0.03 |",
            "", f"Measured minus predicted current: {di.min():.2f} to {di.max():.2f} A (the paper saw up to 5 A).", "",
            "![Figure 4](fig4.png)", "", "![Figure 5](fig5.png)", "",
+           "## The motion in 3D", "",
+           "In report.html: the arm's collision boxes (the boxes the collision check tests) and the cell's boxes "
+           "along the planned trajectory, with play/pause, a time slider, the joint values and the total "
+           "current at the shown time, and the first collision (if any) marked.", "",
+           "<!-- cubearm:view3d -->", "",
            "## Timings", "", "| stage | ms |", "|---|---|"]
     md += [f"| {n} | {1e3 * dt:.1f} |" for n, dt in timings]
     if col is not None:
@@ -153,6 +171,6 @@ def run_demo(out: Path, robot_name: str = "powercube6") -> int:
              f"**Collision** at t = {col.t:.3f} s: {col.pair}."), ""]
     md += ["", "The same trajectory runs over the CAN bus against simulated modules with "
            "`cubearm run out/trajectory.json --bus sim` (16.4 ms cycles, every frame logged)."]
-    write_report(out, "\n".join(md) + "\n", "cubearm demo report")
+    write_report(out, "\n".join(md) + "\n", "cubearm demo report", blocks={"view3d": view})
     print(f"  wrote {out / 'report.md'} and {out / 'report.html'} ({time.perf_counter() - t_all:.1f} s in all)")
     return 0

@@ -1,7 +1,9 @@
 """The run report: report.md and a self-contained report.html (figures embedded).
 
 The Markdown is the small subset this package writes (headings, paragraphs, lists, pipe tables,
-images), so the HTML conversion is a few lines here rather than another dependency.
+images), so the HTML conversion is a few lines here rather than another dependency. A line
+``<!-- cubearm:NAME -->`` (invisible in the Markdown) is replaced in the HTML by the block
+``NAME`` given to :func:`to_html` (the interactive 3D view).
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ from pathlib import Path
 from .._io import write_atomic
 
 _IMG = re.compile(r"!\[([^\]]*)\]\(([^)]+)\)")
+_BLOCK = re.compile(r"<!-- cubearm:([\w-]+) -->")
 
 
 def _inline(text: str) -> str:
@@ -22,8 +25,9 @@ def _inline(text: str) -> str:
     return re.sub(r"`(.+?)`", r"<code>\1</code>", t)
 
 
-def to_html(markdown: str, folder: Path, title: str) -> str:
-    """Converts the report's Markdown to HTML, embedding each image file found in ``folder``."""
+def to_html(markdown: str, folder: Path, title: str, blocks: dict[str, str] | None = None) -> str:
+    """Converts the report's Markdown to HTML, embedding each image file found in ``folder`` and
+    each HTML block of ``blocks`` at its ``<!-- cubearm:NAME -->`` line."""
     out = [f"<!doctype html><html><head><meta charset='utf-8'><title>{html.escape(title)}</title>",
            "<style>body{font-family:sans-serif;max-width:1000px;margin:2em auto;padding:0 1em}"
            "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:2px 6px;font-size:90%}"
@@ -48,6 +52,11 @@ def to_html(markdown: str, folder: Path, title: str) -> str:
                 out.append("<tr>" + "".join(f"<{tag}>{_inline(c)}</{tag}>" for c in cells) + "</tr>")
             out.append("</table>")
             continue
+        elif _BLOCK.fullmatch(line.strip()):
+            m = _BLOCK.fullmatch(line.strip())
+            assert m is not None
+            if blocks and m.group(1) in blocks:
+                out.append(blocks[m.group(1)])
         elif _IMG.fullmatch(line.strip()):
             m = _IMG.fullmatch(line.strip())
             assert m is not None
@@ -69,8 +78,10 @@ def to_html(markdown: str, folder: Path, title: str) -> str:
     return "\n".join(out)
 
 
-def write_report(folder: Path, markdown: str, title: str = "cubearm report") -> tuple[Path, Path]:
-    """Writes ``report.md`` and ``report.html`` into ``folder`` (each whole or not at all)."""
+def write_report(folder: Path, markdown: str, title: str = "cubearm report",
+                 blocks: dict[str, str] | None = None) -> tuple[Path, Path]:
+    """Writes ``report.md`` and ``report.html`` (with ``blocks``, see :func:`to_html`) into
+    ``folder`` (each whole or not at all)."""
     md = write_atomic(folder / "report.md", markdown)
-    page = write_atomic(folder / "report.html", to_html(markdown, folder, title))
+    page = write_atomic(folder / "report.html", to_html(markdown, folder, title, blocks))
     return md, page
