@@ -36,6 +36,9 @@ def test_robust_line_ignores_one_sided_outliers_where_ols_does_not():
         ident.robust_line(x, y, norm="cauchy")
 
 
+PROGRESS: list[tuple[str, int, int]] = []  # the identified fixture's progress calls
+
+
 @pytest.fixture(scope="module")
 def identified():
     """One identification run shared by the tests below (about 50 s of simulated time)."""
@@ -52,10 +55,17 @@ def identified():
         backend.loaded = True
 
     poses = ident.default_poses(ROBOT, 12, seed=2)
-    result = ident.identify(driver, ROBOT, load_robot=payload, between_phases=mount, levels=7, samples=8, poses=poses)
+    result = ident.identify(driver, ROBOT, load_robot=payload, between_phases=mount, levels=7, samples=8, poses=poses,
+                            progress=lambda what, done, total: PROGRESS.append((what, done, total)))
     driver.close()
     arm.close()
     return result, true, arm
+
+
+def test_progress_counts_every_joint_and_pose(identified):
+    want = [(f"phase 1 (velocity): joint {j + 1}", j, 18) for j in range(6)]
+    want += [(f"phase 2 (torque): pose {k + 1} of 12", 6 + k, 18) for k in range(12)] + [("done", 18, 18)]
+    assert PROGRESS == want
 
 
 def rel_errors(result, true, key, ols=False):

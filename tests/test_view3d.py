@@ -113,9 +113,9 @@ def test_first_collision_is_marked() -> None:
 @pytest.fixture(scope="module")
 def report(tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("plan")
-    p = subprocess.run([sys.executable, "-m", "cubearm.cli", "plan", str(EXAMPLE), "--out", str(out), "--quiet"],
+    p = subprocess.run([sys.executable, "-m", "cubearm.cli", "plan", str(EXAMPLE), "--out", str(out)],
                        capture_output=True, text=True)
-    assert p.returncode == 0, p.stderr
+    assert p.returncode == 0 and p.stderr == "", p.stderr  # no progress drawn into a pipe
     page = out / "report.html"
     html = page.read_text(encoding="utf-8")
     assert not re.search(r"<script[^>]+src=", html), "every script is inline"

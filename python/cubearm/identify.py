@@ -320,6 +320,7 @@ def identify(
     between_phases: Callable[[], None] | None = None,
     reset: bool = True,
     guard: SafetyGuard | None = None,
+    progress: Callable[[str, int, int], None] | None = None,
 ) -> dict[str, Any]:
     """Identifies Igap, KB (phase ``"velocity"``, unloaded modules) and KM (phase
     ``"torque"``, modules in the arm) of every joint.
@@ -343,6 +344,8 @@ def identify(
         max_rel_se: KM counts as identified when its relative standard error is below this.
         between_phases: called after phase 1 (e.g. to prompt for mounting the modules).
         reset: RESET every module first.
+        progress: called as ``progress(what, done, total)`` before each joint of phase 1 and
+            each pose of phase 2, and once at the end (``done == total``).
 
     Returns:
         ``{"igap": [6], "kb": [6], "km": [6], "joints": [per-joint dicts with the OLS values,
@@ -364,6 +367,14 @@ def identify(
     for p in phases:
         if p not in ("velocity", "torque"):
             raise InputError(f"phase {p!r} unknown; use 'velocity' and/or 'torque'")
+    pz = default_poses(robot) if poses is None else np.asarray(poses, dtype=float)
+    phase1 = list(range(n) if joints is None else joints) if "velocity" in phases else []
+    total = len(phase1) + (len(pz) if "torque" in phases else 0)
+    done = 0
+
+    def step(what: str) -> None:
+        if progress is not None:
+            progress(what, done, total)
     with guard.guarded():
         if reset:
             for m in ids:
@@ -372,7 +383,8 @@ def identify(
             driver.enable_watchdog(m)
         if "velocity" in phases:
             sess = _Session(driver, guard, 0.02)
-            for j in (range(n) if joints is None else joints):
+            for j in phase1:
+                step(f"phase 1 (velocity): joint {j + 1}")
                 center = 0.5 * (guard.q_min[j] + guard.q_max[j])
                 here = driver.read_position(ids[j])
                 target = here if abs(here - center) < 0.05 else center
@@ -401,6 +413,7 @@ def identify(
                     velocity_outliers=int(np.sum(fr.weights < 0.5)) if fr.weights is not None else 0,
                 )
                 driver.reset(ids[j])
+                done += 1
         if "torque" in phases:
             if between_phases is not None:
                 for m in ids:
@@ -409,8 +422,13 @@ def identify(
                 for m in ids:
                     driver.reset(m)
                     driver.enable_watchdog(m)
-            pz = default_poses(robot) if poses is None else np.asarray(poses, dtype=float)
-            qs, cur = measure_static_currents(driver, guard, pz, samples=samples, settle=settle)
+            measured = []
+            for k in range(len(pz)):  # one pose at a time, for the progress
+                step(f"phase 2 (torque): pose {k + 1} of {len(pz)}")
+                measured.append(measure_static_currents(driver, guard, pz[k:k + 1], samples=samples, settle=settle))
+                done += 1
+            qs = np.concatenate([m[0] for m in measured])
+            cur = np.concatenate([m[1] for m in measured])
             tau = np.abs(lrobot.gravity(qs)) / gear  # (P, 6), motor side
             fitted: dict[str, list[tuple[int, float]]] = {}
             for j in range(n):
@@ -438,6 +456,7 @@ def identify(
                         info[j]["km_source"] = "shared from joint(s) " + ", ".join(str(i + 1) for i, _ in src)
         for m in ids:
             driver.enable_watchdog(m, False)
+    step("done")
     for j in range(n):
         info[j].update(igap=float(igap[j]), kb=float(kb[j]), km=float(km[j]))
     return {
@@ -546,13 +565,17 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.add_argument("--yes", action="store_true", help="do not wait for Enter between the phases")
     p.add_argument("--timeout", type=float, default=0.1, help="reply timeout, s")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
 def cmd_identify(args: argparse.Namespace) -> int:
     """Runs ``cubearm identify`` from parsed arguments; returns the exit status."""
     from .can.driver import open_bus
     from .can.log import FrameLog
+    from .progress import Bar, bar
     from .robot import builtin_names, builtin_toml
+
+    shown = Bar()
 
     robot = Robot.load(args.robot)
     text = builtin_toml(args.robot) if args.robot in builtin_names() else open(args.robot, encoding="utf-8").read()
@@ -578,7 +601,8 @@ def cmd_identify(args: argparse.Namespace) -> int:
         if not args.yes and len(phases) == 2:
 
             def between() -> None:
-                input("Phase 1 done. Mount the modules in the arm (loaded), then press Enter: ")
+                with shown.paused():  # the prompt must not be drawn over
+                    input("Phase 1 done. Mount the modules in the arm (loaded), then press Enter: ")
 
     try:
         ids = [int(x) for x in args.ids.split(",")] if args.ids else None
@@ -586,7 +610,12 @@ def cmd_identify(args: argparse.Namespace) -> int:
             found = driver.discover()
             if len(found) != robot.dof:
                 raise CubearmError(f"found {len(found)} modules ({[i.module for i in found]}), the robot has {robot.dof} joints; give --ids")
-        result = identify(driver, robot, ids, phases=phases, norm=args.norm, samples=args.samples, between_phases=between)
+        with bar("identifying", None, args.quiet, counted=True) as shown:
+            def progress(what: str, done: int, total: int) -> None:
+                shown.update(description=what, completed=done, total=total)
+
+            result = identify(driver, robot, ids, phases=phases, norm=args.norm, samples=args.samples,
+                              between_phases=between, progress=progress)
     finally:
         driver.close()
         if arm is not None:

@@ -39,15 +39,30 @@ class Bar:
         if self._p is not None:
             self._p.update(self._t, **fields)
 
+    @contextmanager
+    def paused(self) -> Iterator[None]:
+        """Takes the display off the terminal for the block (e.g. around a prompt)."""
+        if self._p is None:
+            yield
+            return
+        self._p.stop()
+        try:
+            yield
+        finally:
+            self._p.start()
+
 
 @contextmanager
-def bar(description: str, total: float | None, quiet: bool = False, extra: str = "") -> Iterator[Bar]:
+def bar(description: str, total: float | None, quiet: bool = False, extra: str = "",
+        counted: bool | None = None) -> Iterator[Bar]:
     """A progress bar over ``total`` steps on stderr (a spinner when ``total`` is None).
 
     Args:
         description: what is being done. total: the number of steps, or None when unknown.
         quiet: draw nothing. extra: a rich format string for more columns, e.g.
-            ``"ok {task.fields[ok]}"`` (give the fields' start values with ``Bar.update``).
+            ``"ok {task.fields[ok]}"`` (the fields ``ok`` and ``error`` start at 0).
+        counted: draw the bar and the count (default: when ``total`` is given; True for a
+            total given later with ``Bar.update(total=...)``).
 
     Example::
 
@@ -63,13 +78,14 @@ def bar(description: str, total: float | None, quiet: bool = False, extra: str =
     from rich.progress import (BarColumn, MofNCompleteColumn, Progress, SpinnerColumn, TextColumn,
                                TimeElapsedColumn, TimeRemainingColumn)
 
+    counted = total is not None if counted is None else counted
     columns: list[Any] = [SpinnerColumn(), TextColumn("{task.description}")]
-    if total is not None:
+    if counted:
         columns += [BarColumn(), MofNCompleteColumn()]
     if extra:
         columns.append(TextColumn(extra))
     columns.append(TimeElapsedColumn())
-    if total is not None:
+    if counted:
         columns.append(TimeRemainingColumn())
     with Progress(*columns, console=Console(stderr=True), transient=True) as p:
         yield Bar(p, p.add_task(description, total=total, ok=0, error=0))
