@@ -168,7 +168,7 @@ def test_dask_scheduler_and_two_workers_one_killed(serial: tuple[list[Path], Any
     from distributed import Client
 
     tasks, ref = serial
-    env = {"RAYON_NUM_THREADS": "1"}
+    env = {"RAYON_NUM_THREADS": "1", "DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED": "False"}  # as documented
     sched = _Proc([sys.executable, "-m", "dask", "scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard"])
     workers: list[_Proc] = []
     try:

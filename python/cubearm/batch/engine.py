@@ -8,11 +8,15 @@ times, 3 by default) and balances the load. The client writes each result as it 
 (:mod:`cubearm.batch.store`), so workers need no shared file system.
 
 Workers should run one job at a time each, single-threaded (the planner's batches otherwise
-spread over every core of the machine in every worker)::
+spread over every core of the machine in every worker), without Dask's sampling profiler (it
+walks the worker's stacks every 10 ms: measured 0.37 -> 0.25 s per pick-and-place job)::
 
     dask scheduler --port 8786
-    RAYON_NUM_THREADS=1 dask worker tcp://HOST:8786 --nthreads 1    # on each machine, per core
+    export RAYON_NUM_THREADS=1 DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED=False
+    dask worker tcp://HOST:8786 --nthreads 1 --nworkers 4     # on each machine, one per core
     cubearm batch tasks/*.toml --out results/ --scheduler tcp://HOST:8786
+
+The LocalCluster of the default is started so.
 """
 
 from __future__ import annotations
@@ -180,13 +184,15 @@ def plan_many(
 
 def _run_dask(jobs: list[Job], client: Any, workers: int | None, keep: Callable[[Outcome], None],
               lost: list[Lost]) -> None:
+    import dask
     from distributed import Client, LocalCluster, as_completed
 
     cluster = None
     own = not isinstance(client, Client)
     if client is None:
-        cluster = LocalCluster(n_workers=workers or _cores(), threads_per_worker=1, processes=True,
-                               dashboard_address=None, silence_logs=logging.ERROR, env=WORKER_ENV)
+        with dask.config.set({"distributed.worker.profile.enabled": False}):  # see the module docstring
+            cluster = LocalCluster(n_workers=workers or _cores(), threads_per_worker=1, processes=True,
+                                   dashboard_address=None, silence_logs=logging.ERROR, env=WORKER_ENV)
         c = Client(cluster)
     elif isinstance(client, str):
         if not client.startswith(("tcp://", "tls://", "ucx://", "inproc://", "ws://", "wss://")):
