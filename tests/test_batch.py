@@ -5,6 +5,7 @@ serial run: the batch must add nothing and lose nothing."""
 
 from __future__ import annotations
 
+import json
 import math
 import os
 import queue
@@ -283,3 +284,43 @@ def test_cli_batch_summary_and_errors(serial: tuple[list[Path], Any], tmp_path: 
                           "--out", str(tmp_path)], capture_output=True, text=True)
     assert bad.returncode == 2 and bad.stderr.strip() == \
         "cubearm: error: sweep kT: expected a number >= 0 (weight of the total time), got 'x'"
+
+
+def test_collision_is_recorded_with_its_trajectory(tmp_path: Path) -> None:
+    # a post in the arm's way in the middle of its longest move (as in tests/test_view3d.py)
+    text = (EXAMPLES / "pick_place.toml").read_text(encoding="utf-8")
+    traj = cubearm.plan_task(None, load_task(EXAMPLES / "pick_place.toml")).trajectory
+    seg = int(np.argmax(np.diff(traj.via_times)))
+    boxes = traj.robot.boxes(traj.sample(float(traj.via_times[seg:seg + 2].mean()))[0])
+    c = boxes.center[boxes.body.index("link4")]
+    hit = tmp_path / "hit.toml"
+    hit.write_text(text + f'\n[[environment.box]]\nname = "post"\ncenter = [{float(c[0])!r}, {float(c[1])!r}, '
+                   f'{float(c[2])!r}]\nsize = [0.05, 0.05, 0.05]\n', encoding="utf-8")
+    r = plan_many([hit], "serial", out=tmp_path / "out")
+    row = r.table.to_pylist()[0]
+    with pytest.raises(cubearm.TrajectoryCollisionError) as e:
+        cubearm.plan_task(None, load_task(hit))
+    assert (row["status"], row["error_type"], row["error_message"]) == ("error", "TrajectoryCollisionError", str(e.value))
+    assert row["collision_ok"] is False and row["collision_t_s"] == e.value.t
+    assert row["collision_pair"] == str(e.value.pair) and "env box 3" in row["collision_pair"]
+    saved = cubearm.Trajectory.from_json((r.out / row["trajectory"]).read_text(encoding="utf-8"))
+    assert np.array_equal(saved.h, e.value.plan.trajectory.h)  # the colliding trajectory, to look at
+
+
+def test_summary_of_a_long_batch_groups_by_sweep_point(serial: tuple[list[Path], Any]) -> None:
+    import io
+
+    from cubearm.batch import BatchResult
+    from cubearm.batch.store import table
+    from cubearm.batch.summary import print_summary
+
+    rows = serial[1].table.to_pylist() * 3  # 48 rows: more than are listed one by one
+    buf = io.StringIO()
+    print_summary(BatchResult(out=serial[1].out, table=table(rows), ran=0, skipped=48), buf)
+    text = buf.getvalue()
+    assert text.startswith("batch: 48 results, 24 ok, 24 error; 0 run now, 48 already done\n")
+    for point in expand(SWEEP):
+        line = next(ln for ln in text.splitlines() if ln.startswith(json.dumps(point, separators=(",", ":"),
+                                                                                sort_keys=True)))
+        assert [c for c in line.split() if c != "│"][1:4] == ["12", "6", "6"]  # jobs, ok, error
+    assert text.count("error: ") == 10 and "... and 14 more errors" in text

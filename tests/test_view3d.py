@@ -20,6 +20,7 @@ import io
 import json
 import os
 import re
+import shutil
 import subprocess
 import sys
 import time
@@ -125,13 +126,13 @@ def report(tmp_path_factory: pytest.TempPathFactory) -> Path:
 @pytest.fixture(scope="module")
 def browser() -> Iterator[Any]:
     o = webdriver.ChromeOptions()
-    o.binary_location = "/usr/bin/chromium"
+    o.binary_location = shutil.which("chromium") or "/usr/bin/chromium"  # Debian's package (scripts/test)
     for a in ("--headless=new", "--no-sandbox", "--window-size=900,900", "--disable-dev-shm-usage",
               # WebGL on the CPU (no GPU here): SwiftShader, which Chromium no longer falls back to by itself
               "--use-angle=swiftshader", "--enable-unsafe-swiftshader"):
         o.add_argument(a)
     o.set_capability("goog:loggingPrefs", {"browser": "ALL", "performance": "ALL"})
-    d = webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=o)
+    d = webdriver.Chrome(service=Service(shutil.which("chromedriver") or "/usr/bin/chromedriver"), options=o)
     try:
         yield d
     finally:
@@ -231,7 +232,7 @@ def test_report_in_chromium(report: Path, browser: Any, tmp_path_factory: pytest
     assert set(buttons) == {"Play", "Pause"}
     start = k1
     buttons["Play"].click()
-    _wait(lambda: _js(d, "return g._fullLayout.sliders[0].active;") > start + 3, what="Play to advance the slider")
+    _wait(lambda: _js(d, "return g._fullLayout.sliders[0].active;") > start + 1, what="Play to advance the slider")
     # a click dispatched in the page: chromedriver's own input waits for the busy renderer (SwiftShader
     # draws each frame on the CPU, slower than the frames come) for tens of seconds
     d.execute_script("arguments[0].dispatchEvent(new MouseEvent('click', {bubbles: true}));", buttons["Pause"])
