@@ -18,7 +18,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from ..collision import Box, CollisionCheck, environment
-from ..plan import Trajectory
+from ..trajectory import Trajectory
 
 #: The corner indices of the 12 triangles of a box (corner k has signs of bits 0, 1, 2 for x, y, z).
 TRIANGLES = np.array([[0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5], [0, 4, 5], [0, 5, 1],
