@@ -14,7 +14,10 @@ Not a test. Plans the pick-and-place example (``examples/pick_place.toml``: 6 Ca
   * the engine's overhead per job: (wall x workers - the jobs' own time on the workers) / jobs,
     i.e. the time a worker slot spends per job on anything but planning (scheduling, transfer,
     the client writing the row and trajectory files); and, apart, Dask's round trip of an empty
-    task and the time of writing one job's files.
+    task and the time of writing one job's files;
+  * the CPU time per job of the single process and of the whole cluster (worker processes, and
+    this process: scheduler, nannies, client), whose ratio is what the throughput ratio would be
+    on free cores: on a machine busy with other work the wall-clock ratio measures that work.
 
 ``--quick`` (CI) runs 6 jobs and checks only that every job succeeded (a ratio over six jobs on a
 busy machine says little); the full run (48 jobs) also exits with status 1 when the ratio misses
@@ -34,10 +37,11 @@ import time
 from pathlib import Path
 
 import numpy as np
+import psutil
 
 import cubearm
 from cubearm.batch import plan_many
-from cubearm.batch.engine import WORKER_ENV, _cores
+from cubearm.batch.engine import QUIET_CONFIG, WORKER_ENV, _cores
 
 TASK = Path(__file__).resolve().parent.parent / "examples" / "pick_place.toml"
 TARGET = 0.8
@@ -52,10 +56,10 @@ def serial_child(n: int) -> None:
     """The single-process measurement (run in a child with the workers' environment)."""
     with tempfile.TemporaryDirectory() as tmp:
         plan_many([TASK], "serial", [WARM_UP], Path(tmp) / "warm")
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         r = plan_many([TASK], "serial", points(n), Path(tmp) / "out")
-        wall = time.perf_counter() - t0
-        print(json.dumps({"wall": wall, "ok": r.count("ok"), "n": len(r.table)}))
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+        print(json.dumps({"wall": wall, "cpu": cpu, "ok": r.count("ok"), "n": len(r.table)}))
 
 
 def _warm(task: str) -> float:
@@ -69,6 +73,11 @@ def _warm(task: str) -> float:
 
 def _noop(i: int) -> int:
     return i
+
+
+def _cpu(procs: list[psutil.Process]) -> float:
+    """User + system CPU time of the processes, s."""
+    return sum(t.user + t.system for t in (p.cpu_times() for p in procs))
 
 
 def main() -> int:
@@ -97,27 +106,33 @@ def main() -> int:
     from distributed import Client, LocalCluster, as_completed
 
     t0 = time.perf_counter()
-    with dask.config.set({"distributed.worker.profile.enabled": False}):  # as plan_many's own cluster
+    with dask.config.set(QUIET_CONFIG):  # as plan_many's own cluster
         cluster = LocalCluster(n_workers=cores, threads_per_worker=1, processes=True, dashboard_address=None,
                                silence_logs=40, env=WORKER_ENV)
     client = Client(cluster)
     start_up = time.perf_counter() - t0
     try:
         client.run(_warm, str(TASK))
+        procs = [psutil.Process()] + [psutil.Process(p) for p in client.run(os.getpid).values()]
         rows: list[dict[str, object]] = []
         with tempfile.TemporaryDirectory() as tmp:
-            t0 = time.perf_counter()
-            r = plan_many([TASK], client, points(n), Path(tmp) / "out", on_result=rows.append)
-            wall = time.perf_counter() - t0
+            # the client's side first: writing one job's files (the first write also imports what
+            # pyarrow needs, about 0.6 s once)
             from cubearm.batch.job import make_job, run_job
             from cubearm.batch.store import Store
 
             outcome = run_job(make_job(TASK, {"kT": 21.0}))
             store = Store(Path(tmp) / "write")
+            store.write(outcome)
             t1 = time.perf_counter()
             for _ in range(20):
                 store.write(outcome)
             write_ms = 1e3 * (time.perf_counter() - t1) / 20
+            c0 = _cpu(procs)
+            t0 = time.perf_counter()
+            r = plan_many([TASK], client, points(n), Path(tmp) / "out", on_result=rows.append)
+            wall = time.perf_counter() - t0
+            cluster_cpu = _cpu(procs) - c0
         t1 = time.perf_counter()
         empty = 200
         for f in as_completed(client.map(_noop, range(empty), pure=False)):
@@ -133,7 +148,10 @@ def main() -> int:
     print(f"{'':<46}{'jobs/s':>9}{'wall s':>9}")
     print(f"{'single process (1 thread)':<46}{single:>9.2f}{s['wall']:>9.2f}")
     print(f"{f'LocalCluster, {cores} workers x 1 thread':<46}{throughput:>9.2f}{wall:>9.2f}")
+    cpu_ratio = (s["cpu"] / s["n"]) / (cluster_cpu / len(rows))
     print(f"\nthroughput / (cores x single-process rate): {ratio:.3f} (target >= {TARGET})")
+    print(f"CPU per job: single process {1e3 * s['cpu'] / s['n']:.1f} ms, cluster {1e3 * cluster_cpu / len(rows):.1f} ms "
+          f"(workers, scheduler, nannies and client): the ratio on {cores} free cores would be about {cpu_ratio:.3f}")
     print(f"engine overhead per job: {overhead_ms:.1f} ms of a worker slot (mean job on a worker "
           f"{1e3 * busy / max(len(rows), 1):.1f} ms); Dask round trip of an empty task {round_trip_ms:.2f} ms; "
           f"writing one job's row and trajectory {write_ms:.2f} ms")

@@ -169,7 +169,8 @@ def test_dask_scheduler_and_two_workers_one_killed(serial: tuple[list[Path], Any
     from distributed import Client
 
     tasks, ref = serial
-    env = {"RAYON_NUM_THREADS": "1", "DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED": "False"}  # as documented
+    env = {"RAYON_NUM_THREADS": "1", "DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED": "False",
+           "DASK_DISTRIBUTED__ADMIN__TICK__INTERVAL": "1s"}  # as cubearm.batch.engine's docstring says
     sched = _Proc([sys.executable, "-m", "dask", "scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard"])
     workers: list[_Proc] = []
     try:

@@ -8,11 +8,14 @@ times, 3 by default) and balances the load. The client writes each result as it 
 (:mod:`cubearm.batch.store`), so workers need no shared file system.
 
 Workers should run one job at a time each, single-threaded (the planner's batches otherwise
-spread over every core of the machine in every worker), without Dask's sampling profiler (it
-walks the worker's stacks every 10 ms: measured 0.37 -> 0.25 s per pick-and-place job)::
+spread over every core of the machine in every worker), and with Dask's periodic monitors slowed
+(:data:`QUIET_CONFIG`: its sampling profiler walks the worker's stacks every 10 ms, its event-loop
+check runs every 20 ms; measured on 2 cores, idle, 0.46 -> 0.10 s of CPU per 5 s for a scheduler
+and two workers, about 12 % of a job's CPU time at 4 pick-and-place jobs a second)::
 
     dask scheduler --port 8786
-    export RAYON_NUM_THREADS=1 DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED=False
+    export RAYON_NUM_THREADS=1 DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED=False \
+           DASK_DISTRIBUTED__ADMIN__TICK__INTERVAL=1s
     dask worker tcp://HOST:8786 --nthreads 1 --nworkers 4     # on each machine, one per core
     cubearm batch tasks/*.toml --out results/ --scheduler tcp://HOST:8786
 
@@ -38,6 +41,13 @@ from .sweep import Point, expand
 #: Environment of the LocalCluster's workers: one thread each (see the module's docstring).
 WORKER_ENV = {"RAYON_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
               "MKL_NUM_THREADS": "1"}
+#: Dask settings of the LocalCluster: its periodic monitors slowed (see the module's docstring).
+QUIET_CONFIG = {
+    "distributed.worker.profile.enabled": False,  # the sampling profiler, every 10 ms
+    "distributed.admin.tick.interval": "1s",  # the event loop's blockage check, every 20 ms
+    "distributed.admin.system-monitor.interval": "2s",  # CPU, memory, network use, every 0.5 s
+    "distributed.worker.memory.monitor-interval": "1s",  # the worker's memory, every 0.1 s
+}
 
 
 @dataclass
@@ -126,6 +136,7 @@ def plan_many(
         >>> r = plan_many(["cell.toml"], sweep={"current_limit": [20, 25]}, out="results")
         >>> r.table.select(["current_limit", "status", "duration_s"]).to_pylist()
     """
+    _check_client(client)
     points = expand(sweep)
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
         raise InputError(f"workers: expected an integer >= 1, got {workers!r}")
@@ -156,12 +167,13 @@ def plan_many(
         if on_result is not None:
             on_result(row)
 
+    counts = {"ok": 0, "error": 0}
     try:
         with bar("planning", len(todo), quiet, extra="ok {task.fields[ok]} error {task.fields[error]}") as b:
             def counted(o: Outcome) -> None:
                 keep(o)
-                b.advance(ok=sum(r["status"] == "ok" for r in new.values()),
-                          error=sum(r["status"] == "error" for r in new.values()))
+                counts[o.row["status"]] += 1
+                b.advance(**counts)
 
             if client == "serial":
                 for j in todo.values():
@@ -182,6 +194,20 @@ def plan_many(
     return result
 
 
+def _check_client(client: Any) -> None:
+    if client is None or client == "serial":
+        return
+    if isinstance(client, str):
+        if not client.startswith(("tcp://", "tls://", "ucx://", "inproc://", "ws://", "wss://")):
+            raise InputError(f"expected a Dask scheduler address like tcp://HOST:8786 (or 'serial'), got {client!r}")
+        return
+    from distributed import Client
+
+    if not isinstance(client, Client):
+        raise InputError(f"client: expected None, a scheduler address, 'serial' or a distributed.Client, "
+                         f"got {type(client).__name__}")
+
+
 def _run_dask(jobs: list[Job], client: Any, workers: int | None, keep: Callable[[Outcome], None],
               lost: list[Lost]) -> None:
     import dask
@@ -190,23 +216,17 @@ def _run_dask(jobs: list[Job], client: Any, workers: int | None, keep: Callable[
     cluster = None
     own = not isinstance(client, Client)
     if client is None:
-        with dask.config.set({"distributed.worker.profile.enabled": False}):  # see the module docstring
+        with dask.config.set(QUIET_CONFIG):
             cluster = LocalCluster(n_workers=workers or _cores(), threads_per_worker=1, processes=True,
                                    dashboard_address=None, silence_logs=logging.ERROR, env=WORKER_ENV)
         c = Client(cluster)
     elif isinstance(client, str):
-        if not client.startswith(("tcp://", "tls://", "ucx://", "inproc://", "ws://", "wss://")):
-            raise InputError(f"client: expected a scheduler address like tcp://HOST:8786, 'serial' or a "
-                             f"distributed.Client, got {client!r}")
         try:
-            c = Client(client, timeout="30s")
+            c = Client(client, timeout="10s")
         except (OSError, TimeoutError) as e:
             raise CubearmError(f"cannot reach the Dask scheduler at {client}: {e}") from None
-    elif isinstance(client, Client):
-        c = client
     else:
-        raise InputError(f"client: expected None, a scheduler address, 'serial' or a distributed.Client, "
-                         f"got {type(client).__name__}")
+        c = client
     try:
         by_key = {f"cubearm-batch-{j.key}": j for j in jobs}
         futures = [c.submit(run_job, j, key=k, pure=False) for k, j in by_key.items()]
@@ -215,8 +235,11 @@ def _run_dask(jobs: list[Job], client: Any, workers: int | None, keep: Callable[
                 j = by_key[fut.key]
                 if fut.status == "finished":
                     keep(fut.result())
-                else:  # the job itself never raises: this is the cluster giving up on it
-                    lost.append(Lost(j.path, j.point, f"{type(fut.exception()).__name__}: {fut.exception()}"))
+                elif fut.status == "error":  # the job never raises: this is the cluster giving up on it
+                    e = fut.exception()
+                    lost.append(Lost(j.path, j.point, f"{type(e).__name__}: {e}"))
+                else:
+                    lost.append(Lost(j.path, j.point, f"the cluster lost it ({fut.status})"))
                 fut.release()
         except BaseException:
             c.cancel(futures)
