@@ -4,6 +4,18 @@
 //! revolute joint about its z axis; links carry their mass, centre of mass and inertia; a payload
 //! becomes a link on a fixed joint at the flange.
 
+pub mod import;
+
+mod chain;
+mod document;
+mod mdh_fit;
+mod mesh_box;
+mod mesh_file;
+mod shape_box;
+mod tree;
+
+pub use shape_box::MissingMesh;
+
 use crate::kinematics::matrix_to_rpy;
 use crate::model::{Inertial, Robot};
 use nalgebra::{Matrix3, Vector3};
