@@ -143,13 +143,22 @@ pub(crate) fn chain(
         };
         let el = &doc.joints[j];
         if chain_index[j].is_some() {
-            return Err(err(el, "is on the chain from base to tip, so it cannot be held".into()));
+            return Err(err(
+                el,
+                "is on the chain from base to tip, so it cannot be held".into(),
+            ));
         }
         if !el.kind.is_one_dof() {
-            return Err(err(el, format!("a {} joint has no value to hold", el.kind.name())));
+            return Err(err(
+                el,
+                format!("a {} joint has no value to hold", el.kind.name()),
+            ));
         }
         if !off_chain(j) {
-            return Err(err(el, format!("is not below the base link {:?}", doc.links[base].name)));
+            return Err(err(
+                el,
+                format!("is not below the base link {:?}", doc.links[base].name),
+            ));
         }
         if !v.is_finite() {
             return Err(err(el, format!("held value must be finite, got {v}")));

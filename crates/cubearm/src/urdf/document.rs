@@ -96,11 +96,24 @@ pub(crate) struct InertialEl {
 /// The shapes of `<geometry>`.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) enum Geometry {
-    Box { size: Vector3<f64> },
-    Cylinder { radius: f64, length: f64 },
-    Sphere { radius: f64 },
-    Capsule { radius: f64, length: f64 },
-    Mesh { filename: String, scale: Vector3<f64> },
+    Box {
+        size: Vector3<f64>,
+    },
+    Cylinder {
+        radius: f64,
+        length: f64,
+    },
+    Sphere {
+        radius: f64,
+    },
+    Capsule {
+        radius: f64,
+        length: f64,
+    },
+    Mesh {
+        filename: String,
+        scale: Vector3<f64>,
+    },
 }
 
 /// One `<collision>`.
@@ -137,7 +150,7 @@ pub(crate) fn parse(text: &str, origin: &str) -> Result<Document> {
     })?;
     let r = Reader { doc: &doc, origin };
     let root = doc.root_element();
-    if root.tag_name().namespace() == Some(XACRO) || has_xacro(root) {
+    if has_xacro(root) {
         return Err(r.err(
             root,
             "",
@@ -148,7 +161,10 @@ pub(crate) fn parse(text: &str, origin: &str) -> Result<Document> {
         return Err(r.err(
             root,
             "",
-            format!("the root element must be <robot>, got <{}>", root.tag_name().name()),
+            format!(
+                "the root element must be <robot>, got <{}>",
+                root.tag_name().name()
+            ),
         ));
     }
     let version = root.attribute("version").unwrap_or("1.0");
@@ -169,14 +185,22 @@ pub(crate) fn parse(text: &str, origin: &str) -> Result<Document> {
             "link" => {
                 let l = r.link(e, quat_allowed)?;
                 if let Some(first) = link_lines.insert(l.name.clone(), l.line) {
-                    return Err(r.err(e, "name", format!("a link of this name is at line {first}")));
+                    return Err(r.err(
+                        e,
+                        "name",
+                        format!("a link of this name is at line {first}"),
+                    ));
                 }
                 out.links.push(l);
             }
             "joint" => {
                 let j = r.joint(e, quat_allowed)?;
                 if let Some(first) = joint_lines.insert(j.name.clone(), j.line) {
-                    return Err(r.err(e, "name", format!("a joint of this name is at line {first}")));
+                    return Err(r.err(
+                        e,
+                        "name",
+                        format!("a joint of this name is at line {first}"),
+                    ));
                 }
                 out.joints.push(j);
             }
@@ -186,11 +210,15 @@ pub(crate) fn parse(text: &str, origin: &str) -> Result<Document> {
     Ok(out)
 }
 
-const XACRO: &str = "http://www.ros.org/wiki/xacro";
-
+/// Whether any element is in a xacro namespace (both URIs are in use).
 fn has_xacro(root: Node) -> bool {
-    root.descendants()
-        .any(|n| n.is_element() && n.tag_name().namespace() == Some(XACRO))
+    root.descendants().any(|n| {
+        n.is_element()
+            && matches!(
+                n.tag_name().namespace(),
+                Some("http://www.ros.org/wiki/xacro" | "http://wiki.ros.org/xacro")
+            )
+    })
 }
 
 struct Reader<'a, 'i> {
@@ -241,9 +269,9 @@ impl Reader<'_, '_> {
         let mut out = [0.0; N];
         let mut count = 0;
         for tok in text.split_whitespace() {
-            let v: f64 = tok.parse().map_err(|_| {
-                self.err(n, name, format!("{tok:?} is not a number (in {text:?})"))
-            })?;
+            let v: f64 = tok
+                .parse()
+                .map_err(|_| self.err(n, name, format!("{tok:?} is not a number (in {text:?})")))?;
             if !v.is_finite() {
                 return Err(self.err(n, name, format!("must be finite, got {tok} (in {text:?})")));
             }
@@ -476,10 +504,14 @@ impl Reader<'_, '_> {
             Some(a) => {
                 let v = self.vec3(a, "xyz", Vector3::x())?;
                 let n = v.norm();
-                if n < 1e-9 {
+                if kind == JointType::Fixed || kind == JointType::Floating {
+                    // no motion along the axis: fixed joints often carry "0 0 0"
+                    Vector3::x()
+                } else if n < 1e-9 {
                     return Err(self.err(a, "xyz", format!("axis must not be zero, got {v:?}")));
+                } else {
+                    v / n
                 }
-                v / n
             }
         };
         let limit = match self.child(e, "limit")? {
@@ -552,7 +584,11 @@ mod tests {
 <joint name="j" type="fixed"><origin xyz="{xyz}"/><parent link="a"/><child link="b"/></joint></robot>"#
             )
         };
-        assert!(err(&j("1 q 2 3")).contains("\"q\" is not a number"), "{}", err(&j("1 q 2 3")));
+        assert!(
+            err(&j("1 q 2 3")).contains("\"q\" is not a number"),
+            "{}",
+            err(&j("1 q 2 3"))
+        );
         assert!(err(&j("1 nan 2")).contains("must be finite"));
         assert!(err(&j("1 2")).contains("expected 3 numbers, got 2"));
         let e = err(&j("1 2 3 4"));
@@ -568,17 +604,27 @@ mod tests {
     fn structure_errors_name_the_element() {
         assert!(err("<robot><link name=\"a\"></robot>").starts_with("t.urdf: (XML): "));
         let e = err(r#"<robot name="r"><link name="a"/><link name="a"/></robot>"#);
-        assert!(e.contains("<link name=\"a\"> name: a link of this name is at line 1"), "{e}");
+        assert!(
+            e.contains("<link name=\"a\"> name: a link of this name is at line 1"),
+            "{e}"
+        );
         let e = err(r#"<robot name="r"><joint name="j" type="screw"/></robot>"#);
         assert!(e.contains("unknown joint type \"screw\""), "{e}");
-        let e = err(r#"<robot name="r"><joint name="j" type="fixed"><child link="b"/></joint></robot>"#);
+        let e = err(
+            r#"<robot name="r"><joint name="j" type="fixed"><child link="b"/></joint></robot>"#,
+        );
         assert!(e.contains("<joint name=\"j\">: missing <parent>"), "{e}");
         let e = err(
             r#"<robot xmlns:xacro="http://www.ros.org/wiki/xacro"><xacro:macro name="m"/></robot>"#,
         );
         assert!(e.contains("xacro"), "{e}");
-        let e = err(r#"<robot name="r"><link name="a"><inertial><mass value="-1"/></inertial></link></robot>"#);
-        assert!(e.contains("<link name=\"a\"> <inertial> <mass> value: mass must be >= 0"), "{e}");
+        let e = err(
+            r#"<robot name="r"><link name="a"><inertial><mass value="-1"/></inertial></link></robot>"#,
+        );
+        assert!(
+            e.contains("<link name=\"a\"> <inertial> <mass> value: mass must be >= 0"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -61,7 +61,9 @@ pub struct ImportedJoint {
     pub kind: JointKind,
     /// The MDH row placing frame i (for a prismatic joint `d` is its value at q = 0).
     pub mdh: MdhRow,
-    /// `[lower, upper]` position limits, rad or m; `None` for a continuous joint.
+    /// `[lower, upper]` position limits, rad or m; `None` for a continuous joint, and for a
+    /// revolute or prismatic joint whose URDF limits are `0 0` (an exporter's placeholder for
+    /// "not set"; a note says so).
     pub position_limits: Option<[f64; 2]>,
     /// The URDF's velocity limit, rad/s or m/s; `None` when absent or 0.
     pub max_velocity: Option<f64>,
@@ -107,6 +109,15 @@ pub struct ImportedArm {
     pub held_joints: Vec<(String, f64)>,
     /// Choices made and things left out, one sentence each, for the user.
     pub notes: Vec<String>,
+}
+
+/// Whether a tensor that fails [`Inertial::check`] is still a physical limit case: positive
+/// semi-definite (a zero principal moment: a rod or a point mass, common in URDFs) with the
+/// triangle inequality.
+fn semi_definite(i: &nalgebra::Matrix3<f64>) -> bool {
+    let e = nalgebra::SymmetricEigen::new(*i).eigenvalues;
+    let tol = 1e-12 * e.amax();
+    e.min() >= -tol && (0..3).all(|k| e[k] + e[(k + 1) % 3] >= e[(k + 2) % 3] - tol)
 }
 
 /// Imports a URDF file.
@@ -192,16 +203,16 @@ pub fn import_urdf_str(
     let fitted = fit(&axes, &last.world.compose(&ch.tip_in_last));
     notes.extend(fitted.notes.iter().cloned());
 
-    let link_err = |l: usize, key: &str, message: String| Error::Model {
+    let link_err = |l: usize, line: u32, key: &str, message: String| Error::Model {
         origin: origin.to_string(),
-        key: format!("line {} <link name=\"{}\"> {key}", doc.links[l].line, doc.links[l].name)
-            .trim_end()
-            .to_string(),
+        key: format!("line {line} <link name=\"{}\"> {key}", doc.links[l].name),
         message,
     };
     let mut meshes = MeshReader::new(urdf_dir, &options.package_paths, options.missing_meshes);
     // the mass properties and boxes of `bodies` (link, pose in frame F), combined in frame F
-    let mut gather = |bodies: &[(usize, Frame)], notes: &mut Vec<String>| -> Result<(Inertial, Vec<Obb>, Vec<String>)> {
+    let mut gather = |bodies: &[(usize, Frame)],
+                      notes: &mut Vec<String>|
+     -> Result<(Inertial, Vec<Obb>, Vec<String>)> {
         let mut total = Inertial::zero();
         let mut boxes = Vec::new();
         let mut names = Vec::new();
@@ -214,7 +225,15 @@ pub fn import_urdf_str(
                     com: i.com,
                     inertia: i.inertia,
                 };
-                b.check().map_err(|m| link_err(*l, "<inertial>", m))?;
+                if let Err(m) = b.check() {
+                    if !semi_definite(&b.inertia) {
+                        return Err(link_err(*l, i.line, "<inertial>", m));
+                    }
+                    notes.push(format!(
+                        "link {:?}: inertia only positive semi-definite (a line or point mass), accepted",
+                        link.name
+                    ));
+                }
                 total = total.combine(&Inertial {
                     mass: b.mass,
                     com: pose.r * b.com + pose.p,
@@ -222,9 +241,9 @@ pub fn import_urdf_str(
                 });
             }
             for c in &link.collisions {
-                let (obb, note) = meshes.collision_box(c).map_err(|m| {
-                    link_err(*l, &format!("<collision> (line {})", c.line), m)
-                })?;
+                let (obb, note) = meshes
+                    .collision_box(c)
+                    .map_err(|m| link_err(*l, c.line, "<collision>", m))?;
                 if let Some(n) = note {
                     notes.push(format!("link {:?}: {n}", link.name));
                 }
@@ -250,26 +269,44 @@ pub fn import_urdf_str(
             JointType::Prismatic => JointKind::Prismatic,
             _ => unreachable!("chain joints have one variable"),
         };
-        let unit = if kind == JointKind::Prismatic { "m" } else { "rad" };
+        let unit = if kind == JointKind::Prismatic {
+            "m"
+        } else {
+            "rad"
+        };
         let position_limits = if kind == JointKind::Continuous {
             None
         } else {
-            let l = el
-                .limit
-                .ok_or_else(|| err(format!("missing: a {} joint needs <limit lower upper>", el.kind.name())))?;
+            let l = el.limit.ok_or_else(|| {
+                err(format!(
+                    "missing: a {} joint needs <limit lower upper>",
+                    el.kind.name()
+                ))
+            })?;
             let lower = l.lower.ok_or_else(|| err("lower: missing".into()))?;
             let upper = l.upper.ok_or_else(|| err("upper: missing".into()))?;
-            if lower >= upper {
+            if lower == 0.0 && upper == 0.0 {
+                // the SolidWorks exporter writes 0 0 for "not set"
+                notes.push(format!(
+                    "joint {:?}: position limits 0 0 read as not given (an exporter's placeholder)",
+                    el.name
+                ));
+                None
+            } else if lower >= upper {
                 return Err(err(format!(
                     "lower must be < upper, got {lower} >= {upper} {unit}"
                 )));
+            } else {
+                Some([lower, upper])
             }
-            Some([lower, upper])
         };
         let positive = |what: &str, v: Option<f64>, notes: &mut Vec<String>| match v {
             Some(v) if v > 0.0 => Some(v),
             Some(_) => {
-                notes.push(format!("joint {:?}: {what} limit 0 read as not given", el.name));
+                notes.push(format!(
+                    "joint {:?}: {what} limit 0 read as not given",
+                    el.name
+                ));
                 None
             }
             None => None,

@@ -171,7 +171,11 @@ pub(crate) fn fit(axes: &[AxisLine], tip: &Frame) -> Fit {
         let a = snap_len(p1.x);
         (x_step(alpha, a), alpha, a)
     } else {
-        let x = across(&u1, &axes[0].frame.r.column(0).into(), &axes[0].frame.r.column(1).into());
+        let x = across(
+            &u1,
+            &axes[0].frame.r.column(0).into(),
+            &axes[0].frame.r.column(1).into(),
+        );
         let r = Matrix3::from_columns(&[x, u1.cross(&x), u1]);
         (Frame { r, p: p1 }, 0.0, 0.0)
     };
@@ -208,13 +212,18 @@ pub(crate) fn fit(axes: &[AxisLine], tip: &Frame) -> Fit {
                 let zu = z.dot(&u);
                 let t = (w.dot(&z) - zu * w.dot(&u)) / (1.0 - zu * zu);
                 let sv = (zu * w.dot(&z) - w.dot(&u)) / (1.0 - zu * zu);
+                // the common normal is along z x u; the feet only give its sign and length (their
+                // difference is inaccurate in direction when the axes nearly meet)
                 let g = (p + u * sv) - (origin + z * t);
-                let (x, a) = if g.norm() < SNAP {
-                    let n = c / s;
+                let n = c / s;
+                let dist = g.dot(&n);
+                let (x, a) = if dist.abs() < SNAP {
                     let dot = n.dot(&xref);
                     (if dot < -PERPENDICULAR { -n } else { n }, 0.0)
+                } else if dist > 0.0 {
+                    (n, dist)
                 } else {
-                    (g.normalize(), g.norm())
+                    (-n, -dist)
                 };
                 (t, x, angle_about(&z, &u, &x), a)
             }
@@ -289,7 +298,9 @@ mod tests {
         let mut f = fit.base;
         for (i, a) in axes.iter().enumerate() {
             f = f.compose(&row_transform(&fit.rows[i], 0.0, false));
-            assert!((f.r - fit.frames[i].r).amax() < 1e-14 && (f.p - fit.frames[i].p).amax() < 1e-14);
+            assert!(
+                (f.r - fit.frames[i].r).amax() < 1e-14 && (f.p - fit.frames[i].p).amax() < 1e-14
+            );
             let u = a.frame.r * a.axis;
             assert!((f.r.column(2) - u).amax() < 1e-12, "axis {i}");
             let w = f.p - a.frame.p;
@@ -313,7 +324,15 @@ mod tests {
         let fit = fit(&axes, &tip);
         check_frames(&axes, &fit);
         assert_eq!(fit.base, Frame::identity());
-        assert_eq!(fit.rows[0], Row { alpha: 0.0, a: 0.0, d: 0.1, theta: 0.0 });
+        assert_eq!(
+            fit.rows[0],
+            Row {
+                alpha: 0.0,
+                a: 0.0,
+                d: 0.1,
+                theta: 0.0
+            }
+        );
         // j1 and j2 intersect at (0, 0, 0.1): a_1 = 0, alpha_1 = -90 deg (x_1 = z1 x y = -x flips to +x)
         assert_eq!(fit.rows[1].a, 0.0);
         assert_eq!(fit.rows[1].alpha, -FRAC_PI_2);
@@ -346,7 +365,11 @@ mod tests {
         assert_eq!(f.rows[1].alpha, 0.0);
         assert!((f.rows[1].a - 0.4).abs() < 1e-15);
         assert_eq!(f.notes.len(), 1);
-        assert!(f.notes[0].contains("parallel within 1.0e-8 rad"), "{}", f.notes[0]);
+        assert!(
+            f.notes[0].contains("parallel within 1.0e-8 rad"),
+            "{}",
+            f.notes[0]
+        );
     }
 
     #[test]
@@ -357,7 +380,15 @@ mod tests {
         ];
         let f = fit(&axes, &Frame::identity());
         check_frames(&axes, &f);
-        assert_eq!(f.rows[0], Row { alpha: 0.0, a: 0.0, d: 0.0, theta: 0.0 });
+        assert_eq!(
+            f.rows[0],
+            Row {
+                alpha: 0.0,
+                a: 0.0,
+                d: 0.0,
+                theta: 0.0
+            }
+        );
         assert_eq!(f.base, f.frames[0]);
     }
 

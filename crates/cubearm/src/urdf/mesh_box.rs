@@ -16,7 +16,8 @@
 //! (O'Rourke 1985): O(n^3) in the hull size and fragile to implement; candidates 3 reach it
 //! whenever one box axis is a mesh or principal axis, the usual case for robot links. The result
 //! is deterministic: fixed candidate order, ties (within 1e-9 relative volume) to the earlier.
-//! Cost: six sorts of the points, ~10 ms for 100k vertices.
+//! Cost: one sort to drop repeated vertices, then a 2-D hull (a sort) per candidate: about
+//! 50 ms for a 110k-vertex STL (so101's largest link, measured on the shared machine).
 
 use nalgebra::{Matrix3, SymmetricEigen, Vector2, Vector3};
 
@@ -34,6 +35,16 @@ pub(crate) fn oriented_box(points: &[Vector3<f64>]) -> Option<FittedBox> {
     if points.is_empty() {
         return None;
     }
+    // meshes repeat each vertex in every triangle that has it (STL: ~6 times); the box depends
+    // only on the distinct points (PCA too, better so: each point counts once)
+    let mut unique = points.to_vec();
+    unique.sort_unstable_by(|a, b| {
+        a.x.total_cmp(&b.x)
+            .then(a.y.total_cmp(&b.y))
+            .then(a.z.total_cmp(&b.z))
+    });
+    unique.dedup();
+    let points = unique.as_slice();
     let mut best = tight_box(points, Matrix3::identity());
     let consider = |r: Matrix3<f64>, best: &mut FittedBox| {
         let b = tight_box(points, r);
@@ -142,7 +153,12 @@ fn min_rectangle_axes(points: &[Vector3<f64>], fixed: &Vector3<f64>) -> Matrix3<
         }
         let u = e / len;
         let v = Vector2::new(-u.y, u.x);
-        let (mut ulo, mut uhi, mut vlo, mut vhi) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+        let (mut ulo, mut uhi, mut vlo, mut vhi) = (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        );
         for p in &hull {
             let (a, b) = (p.dot(&u), p.dot(&v));
             ulo = ulo.min(a);
@@ -180,7 +196,9 @@ fn convex_hull(mut pts: Vec<Vector2<f64>>) -> Vec<Vector2<f64>> {
             Box::new(pts.iter().rev())
         };
         for p in iter {
-            while hull.len() >= start + 2 && cross(&hull[hull.len() - 2], &hull[hull.len() - 1], p) <= 0.0 {
+            while hull.len() >= start + 2
+                && cross(&hull[hull.len() - 2], &hull[hull.len() - 1], p) <= 0.0
+            {
                 hull.pop();
             }
             hull.push(*p);
@@ -216,7 +234,13 @@ mod tests {
         let mut pts = cuboid_corners(&r, &c, &s);
         for k in 0..50 {
             let t = k as f64 / 50.0;
-            pts.push(c + r * Vector3::new((t - 0.5) * 0.2, (t * 7.0).sin() * 0.05, (t * 3.0).cos() * 0.02));
+            pts.push(
+                c + r * Vector3::new(
+                    (t - 0.5) * 0.2,
+                    (t * 7.0).sin() * 0.05,
+                    (t * 3.0).cos() * 0.02,
+                ),
+            );
         }
         let b = oriented_box(&pts).unwrap();
         assert!((b.center - c).amax() < 1e-12, "{:?}", b.center - c);
@@ -231,7 +255,11 @@ mod tests {
 
     #[test]
     fn axis_aligned_points_keep_the_mesh_axes() {
-        let pts = cuboid_corners(&Matrix3::identity(), &Vector3::new(1.0, 2.0, 3.0), &Vector3::new(0.2, 0.1, 0.4));
+        let pts = cuboid_corners(
+            &Matrix3::identity(),
+            &Vector3::new(1.0, 2.0, 3.0),
+            &Vector3::new(0.2, 0.1, 0.4),
+        );
         let b = oriented_box(&pts).unwrap();
         assert_eq!(b.rotation, Matrix3::identity());
         assert!((b.size - Vector3::new(0.2, 0.1, 0.4)).amax() < 1e-15);

@@ -19,9 +19,9 @@ pub(crate) fn candidates(
     package_paths: &[PathBuf],
 ) -> Result<Vec<PathBuf>, String> {
     if let Some(rest) = filename.strip_prefix("package://") {
-        let (name, inner) = rest.split_once('/').ok_or_else(|| {
-            format!("{filename:?}: expected package://PACKAGE/PATH")
-        })?;
+        let (name, inner) = rest
+            .split_once('/')
+            .ok_or_else(|| format!("{filename:?}: expected package://PACKAGE/PATH"))?;
         let mut out = Vec::new();
         for p in package_paths {
             out.push(p.join(name).join(inner));
@@ -99,7 +99,9 @@ mod tests {
         .unwrap();
         assert_eq!(c[0], Path::new("/opt/share/arm_description/meshes/l1.stl"));
         assert!(c.contains(&PathBuf::from("/ws/src/arm_description/meshes/l1.stl")));
-        let i = c.iter().position(|p| p == Path::new("/ws/src/arm_description/meshes/l1.stl"));
+        let i = c
+            .iter()
+            .position(|p| p == Path::new("/ws/src/arm_description/meshes/l1.stl"));
         assert!(i.unwrap() > 0);
         assert_eq!(
             candidates("meshes/a.stl", Some(dir), &[]).unwrap(),
@@ -109,9 +111,15 @@ mod tests {
             candidates("file:///m/a.dae", None, &[]).unwrap(),
             [PathBuf::from("/m/a.dae")]
         );
-        assert!(candidates("http://x/a.stl", Some(dir), &[]).unwrap_err().contains("only package://"));
-        assert!(candidates("a.stl", None, &[]).unwrap_err().contains("relative"));
-        assert!(candidates("package://nopath", None, &[]).unwrap_err().contains("package://PACKAGE/PATH"));
+        assert!(candidates("http://x/a.stl", Some(dir), &[])
+            .unwrap_err()
+            .contains("only package://"));
+        assert!(candidates("a.stl", None, &[])
+            .unwrap_err()
+            .contains("relative"));
+        assert!(candidates("package://nopath", None, &[])
+            .unwrap_err()
+            .contains("package://PACKAGE/PATH"));
     }
 
     #[test]
@@ -127,7 +135,9 @@ mod tests {
         let v = vertices(&f).unwrap();
         assert_eq!(v.len(), 3);
         assert_eq!(v[2], Vector3::new(0.0, 0.25, 0.125));
-        assert!(vertices(&dir.join("none.stl")).unwrap_err().contains("cannot read mesh"));
+        assert!(vertices(&dir.join("none.stl"))
+            .unwrap_err()
+            .contains("cannot read mesh"));
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -39,7 +39,11 @@ pub(crate) struct MeshReader<'a> {
 }
 
 impl<'a> MeshReader<'a> {
-    pub fn new(urdf_dir: Option<&'a Path>, package_paths: &'a [PathBuf], missing: MissingMesh) -> Self {
+    pub fn new(
+        urdf_dir: Option<&'a Path>,
+        package_paths: &'a [PathBuf],
+        missing: MissingMesh,
+    ) -> Self {
         MeshReader {
             urdf_dir,
             package_paths,
@@ -50,12 +54,16 @@ impl<'a> MeshReader<'a> {
 
     /// The box of one `<collision>` in its link's frame; `Ok(None)` for a skipped missing mesh
     /// (with the reason), `Err(message)` for a failure.
-    pub fn collision_box(&mut self, c: &CollisionEl) -> Result<(Option<Obb>, Option<String>), String> {
+    pub fn collision_box(
+        &mut self,
+        c: &CollisionEl,
+    ) -> Result<(Option<Obb>, Option<String>), String> {
         let local = match &c.geometry {
             Geometry::Box { size } => (Frame::identity(), *size),
-            Geometry::Cylinder { radius, length } => {
-                (Frame::identity(), Vector3::new(2.0 * radius, 2.0 * radius, *length))
-            }
+            Geometry::Cylinder { radius, length } => (
+                Frame::identity(),
+                Vector3::new(2.0 * radius, 2.0 * radius, *length),
+            ),
             Geometry::Sphere { radius } => (Frame::identity(), Vector3::repeat(2.0 * radius)),
             Geometry::Capsule { radius, length } => (
                 Frame::identity(),

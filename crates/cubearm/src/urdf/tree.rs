@@ -120,10 +120,7 @@ impl<'d> Tree<'d> {
         self.link_index.get(name).copied().ok_or_else(|| {
             let mut names: Vec<&str> = self.doc.links.iter().map(|l| l.name.as_str()).collect();
             names.sort_unstable();
-            self.err(
-                what,
-                format!("no link {name:?}; the links are {names:?}"),
-            )
+            self.err(what, format!("no link {name:?}; the links are {names:?}"))
         })
     }
 
@@ -144,7 +141,10 @@ impl<'d> Tree<'d> {
                     .collect();
                 Err(self.err(
                     "base_link",
-                    format!("the robot has {} root links {names:?}; choose one as the base link", roots.len()),
+                    format!(
+                        "the robot has {} root links {names:?}; choose one as the base link",
+                        roots.len()
+                    ),
                 ))
             }
         }
@@ -164,7 +164,10 @@ impl<'d> Tree<'d> {
             [l] => Ok(*l),
             [] => Err(self.err(
                 "tip_link",
-                format!("base link {:?} has no link below it", self.doc.links[base].name),
+                format!(
+                    "base link {:?} has no link below it",
+                    self.doc.links[base].name
+                ),
             )),
             _ => {
                 let named: Vec<String> = leaves
@@ -263,8 +266,14 @@ mod tests {
     #[test]
     fn structure_errors() {
         let e = tree_err(&robot(&[("j1", "a", "x")], &["a", "b"]));
-        assert!(e.contains("<joint name=\"j1\"> <child>: link \"x\" is not a <link>"), "{e}");
-        let e = tree_err(&robot(&[("j1", "a", "b"), ("j2", "c", "b")], &["a", "b", "c"]));
+        assert!(
+            e.contains("<joint name=\"j1\"> <child>: link \"x\" is not a <link>"),
+            "{e}"
+        );
+        let e = tree_err(&robot(
+            &[("j1", "a", "b"), ("j2", "c", "b")],
+            &["a", "b", "c"],
+        ));
         assert!(e.contains("already the child of joint \"j1\""), "{e}");
         let e = tree_err(&robot(
             &[("j1", "a", "b"), ("j2", "b", "c"), ("j3", "c", "a")],
@@ -278,7 +287,12 @@ mod tests {
     #[test]
     fn base_tip_and_path() {
         let text = robot(
-            &[("j1", "a", "b"), ("j2", "b", "c"), ("f1", "b", "d"), ("j3", "c", "e")],
+            &[
+                ("j1", "a", "b"),
+                ("j2", "b", "c"),
+                ("f1", "b", "d"),
+                ("j3", "c", "e"),
+            ],
             &["a", "b", "c", "d", "e"],
         );
         let d = parse(&text, "t").unwrap();
@@ -286,14 +300,30 @@ mod tests {
         let base = t.base(None).unwrap();
         assert_eq!(d.links[base].name, "a");
         let e = t.tip(base, None).unwrap_err().to_string();
-        assert!(e.contains("e (3 moving joints), d (2 moving joints)") || e.contains("d (2 moving joints), e (3 moving joints)"), "{e}");
+        assert!(
+            e.contains("e (3 moving joints), d (2 moving joints)")
+                || e.contains("d (2 moving joints), e (3 moving joints)"),
+            "{e}"
+        );
         let tip = t.tip(base, Some("e")).unwrap();
-        let names: Vec<&str> = t.path(base, tip).unwrap().iter().map(|&j| d.joints[j].name.as_str()).collect();
+        let names: Vec<&str> = t
+            .path(base, tip)
+            .unwrap()
+            .iter()
+            .map(|&j| d.joints[j].name.as_str())
+            .collect();
         assert_eq!(names, ["j1", "j2", "j3"]);
         let c = t.link_index["c"];
         let e = t.path(c, t.link_index["d"]).unwrap_err().to_string();
-        assert!(e.contains("tip link \"d\" is not below base link \"c\""), "{e}");
-        assert!(t.tip(base, Some("zz")).unwrap_err().to_string().contains("no link \"zz\"; the links are [\"a\""));
+        assert!(
+            e.contains("tip link \"d\" is not below base link \"c\""),
+            "{e}"
+        );
+        assert!(t
+            .tip(base, Some("zz"))
+            .unwrap_err()
+            .to_string()
+            .contains("no link \"zz\"; the links are [\"a\""));
         // below c the only leaf is e
         assert_eq!(t.tip(c, None).unwrap(), t.link_index["e"]);
     }
