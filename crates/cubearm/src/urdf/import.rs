@@ -1,10 +1,10 @@
 //! URDF import: a serial chain of a URDF file as MDH rows, base and tool frames, joint limits,
 //! link inertias and collision boxes in the MDH link frames.
 //!
-//! The steps, one file each: [`document`](super::document) reads the XML, [`tree`](super::tree)
-//! checks the tree and finds the base, tip and path, [`chain`](super::chain) holds the joints off
-//! the path and decides which links move with which chain joint, [`mdh_fit`](super::mdh_fit)
-//! places the MDH frames, [`shape_box`](super::shape_box) turns collision shapes into boxes. This
+//! The steps, one file each: `urdf/document.rs` reads the XML, `urdf/tree.rs`
+//! checks the tree and finds the base, tip and path, `urdf/chain.rs` holds the joints off
+//! the path and decides which links move with which chain joint, `urdf/mdh_fit.rs`
+//! places the MDH frames, `urdf/shape_box.rs` turns collision shapes into boxes. This
 //! file puts the result together as plain data ([`ImportedArm`]).
 //!
 //! The world frame is the base link's frame. At every q,

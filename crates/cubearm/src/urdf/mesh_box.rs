@@ -16,6 +16,11 @@
 //! (O'Rourke 1985): O(n^3) in the hull size and fragile to implement; candidates 3 reach it
 //! whenever one box axis is a mesh or principal axis, the usual case for robot links. The result
 //! is deterministic: fixed candidate order, ties (within 1e-9 relative volume) to the earlier.
+//!
+//! Measured on the 58 STL collision meshes of the UR5, Panda, xArm7, Z1, SO-101 and TALOS arm
+//! of example-robot-data, against trimesh's `oriented_bounds` (minimum volume over boxes with a
+//! face on a convex-hull face): volume ratio max 1.003, median 1.000, min 0.861 (Panda link 4,
+//! where ours is smaller); the mesh-axes box alone is up to 1.72 times larger (median 1.045).
 //! Cost: one sort to drop repeated vertices, then a 2-D hull (a sort) per candidate: about
 //! 50 ms for a 110k-vertex STL (so101's largest link, measured on the shared machine).
 
