@@ -22,78 +22,114 @@ use urdf_common::{example_robot_data, world_spatial, Rng, Shape, Tf, Urdf};
 
 /// Every serial arm of example-robot-data, with its tip link (6- and 7-joint arms and the small
 /// ones; the grippers' fingers are held). `ur3.urdf` is left out: it has no links.
-const ARMS: &[(&str, &str, usize)] = &[
-    ("ur_description/urdf/ur3_robot.urdf", "tool0", 6),
+const ARMS: &[(&str, Option<&str>, &str, usize)] = &[
+    ("ur_description/urdf/ur3_robot.urdf", None, "tool0", 6),
     (
         "ur_description/urdf/ur3_joint_limited_robot.urdf",
+        None,
         "tool0",
         6,
     ),
-    ("ur_description/urdf/ur3_gripper.urdf", "tool0", 6),
-    ("ur_description/urdf/ur5_robot.urdf", "tool0", 6),
+    ("ur_description/urdf/ur3_gripper.urdf", None, "tool0", 6),
+    ("ur_description/urdf/ur5_robot.urdf", None, "tool0", 6),
     (
         "ur_description/urdf/ur5_joint_limited_robot.urdf",
+        None,
         "tool0",
         6,
     ),
-    ("ur_description/urdf/ur5_gripper.urdf", "tool0", 6),
-    ("ur_description/urdf/ur10_robot.urdf", "tool0", 6),
+    ("ur_description/urdf/ur5_gripper.urdf", None, "tool0", 6),
+    ("ur_description/urdf/ur10_robot.urdf", None, "tool0", 6),
     (
         "ur_description/urdf/ur10_joint_limited_robot.urdf",
+        None,
         "tool0",
         6,
     ),
-    ("panda_description/urdf/panda.urdf", "panda_hand_tcp", 7),
     (
-        "panda_description/urdf/panda_collision.urdf",
+        "panda_description/urdf/panda.urdf",
+        None,
         "panda_hand_tcp",
         7,
     ),
-    ("xarm_description/urdf/xarm7.urdf", "link_eef", 7),
+    (
+        "panda_description/urdf/panda_collision.urdf",
+        None,
+        "panda_hand_tcp",
+        7,
+    ),
+    ("xarm_description/urdf/xarm7.urdf", None, "link_eef", 7),
     (
         "kinova_description/robots/kinova.urdf",
+        None,
         "j2s6s200_end_effector",
         6,
     ),
-    ("z1_description/urdf/z1.urdf", "link06", 6),
-    ("z1_description/urdf/z1.urdf", "gripperMover", 7),
-    ("so_arm_description/urdf/so100.urdf", "jaw", 6),
+    ("z1_description/urdf/z1.urdf", None, "link06", 6),
+    ("z1_description/urdf/z1.urdf", None, "gripperMover", 7),
+    ("so_arm_description/urdf/so100.urdf", None, "jaw", 6),
     (
         "so_arm_description/urdf/so101.urdf",
+        None,
         "gripper_frame_link",
         5,
     ),
     (
         "so_arm_description/urdf/so101.urdf",
+        None,
         "moving_jaw_so101_v1_link",
         6,
     ),
     (
         "talos_data/robots/talos_left_arm.urdf",
+        None,
         "gripper_left_base_link",
         6,
     ),
     (
         "double_pendulum_description/urdf/double_pendulum.urdf",
+        None,
         "link2",
         2,
     ),
     (
         "double_pendulum_description/urdf/double_pendulum_continuous.urdf",
+        None,
         "link2",
         2,
     ),
     (
         "double_pendulum_description/urdf/double_pendulum_simple.urdf",
+        None,
         "link3",
         2,
     ),
     (
         "finger_edu_description/robots/finger_edu.urdf",
+        None,
         "finger_tip_link",
         3,
     ),
-    ("asr_twodof_description/urdf/TwoDofs.urdf", "Tip", 2),
+    ("asr_twodof_description/urdf/TwoDofs.urdf", None, "Tip", 2),
+    // arms on a larger robot: the base link is not the root
+    (
+        "b1_description/urdf/b1-z1.urdf",
+        Some("link00"),
+        "gripperMover",
+        7,
+    ),
+    (
+        "baxter_description/urdf/baxter.urdf",
+        Some("left_arm_mount"),
+        "left_gripper_base_link",
+        7,
+    ),
+    (
+        "tiago_description/robots/tiago.urdf",
+        Some("torso_lift_link"),
+        "arm_tool_link",
+        7,
+    ),
 ];
 
 fn skew_arm() -> PathBuf {
@@ -323,9 +359,10 @@ fn check(path: &Path, arm: &ImportedArm, seed: u64, n_q: usize) -> Worst {
 fn every_example_robot_data_arm_matches_its_urdf() {
     let root = example_robot_data();
     let mut report = Vec::new();
-    for (k, (file, tip, dof)) in ARMS.iter().enumerate() {
+    for (k, (file, base, tip, dof)) in ARMS.iter().enumerate() {
         let path = root.join(file);
         let opts = UrdfOptions {
+            base_link: base.map(String::from),
             tip_link: Some(tip.to_string()),
             ..Default::default()
         };
