@@ -14,7 +14,7 @@
 
 use super::chain::chain;
 use super::document::{parse, JointType};
-use super::mdh_fit::{fit, AxisLine};
+use super::mdh_fit::{fit, native_fit, AxisLine};
 use super::shape_box::{moved, MeshReader, MissingMesh};
 use super::tree::Tree;
 use crate::error::{Error, Result};
@@ -200,7 +200,12 @@ pub fn import_urdf_str(
         })
         .collect();
     let last = &ch.joints[ch.joints.len() - 1];
-    let fitted = fit(&axes, &last.world.compose(&ch.tip_in_last));
+    let first = &ch.joints[0];
+    let first_parent = first
+        .world
+        .compose(&doc.joints[first.joint].origin.inverse());
+    let fitted = native_fit(&axes, &first_parent)
+        .unwrap_or_else(|| fit(&axes, &last.world.compose(&ch.tip_in_last)));
     notes.extend(fitted.notes.iter().cloned());
 
     let link_err = |l: usize, line: u32, key: &str, message: String| Error::Model {

@@ -149,6 +149,54 @@ fn across(z: &Vector3<f64>, v: &Vector3<f64>, w: &Vector3<f64>) -> Vector3<f64> 
     (w - z * z.dot(w)).normalize()
 }
 
+/// The rows of a chain whose URDF joint frames already are MDH frames (every axis is +z and
+/// every joint origin, from joint 1's parent link on, has the form
+/// `RotX(alpha) TransX(a) RotZ(theta) TransZ(d)` within 1e-12): those frames are kept, the base
+/// is joint 1's parent link and the tool the tip in joint n's frame. A file cubearm exported, or
+/// one written from a DH table, comes back with its own rows. `None` when any joint is not so.
+///
+/// `first_parent` is the world pose of joint 1's parent link.
+pub(crate) fn native_fit(axes: &[AxisLine], first_parent: &Frame) -> Option<Fit> {
+    const TOL: f64 = 1e-12;
+    let mut rows = Vec::with_capacity(axes.len());
+    let mut frames: Vec<Frame> = Vec::with_capacity(axes.len());
+    let mut prev_urdf = *first_parent;
+    for a in axes {
+        if (a.axis - Vector3::z()).amax() > TOL {
+            return None;
+        }
+        let t = prev_urdf.inverse().compose(&a.frame);
+        let (r, p) = (&t.r, &t.p);
+        if r[(0, 2)].abs() > TOL {
+            return None;
+        }
+        let alpha = snap_angle((-r[(1, 2)]).atan2(r[(2, 2)]));
+        let theta = snap_angle((-r[(0, 1)]).atan2(r[(0, 0)]));
+        let (sa, ca) = exact_sin_cos(alpha);
+        let a_len = snap_len(p.x);
+        let d = snap_len(-sa * p.y + ca * p.z);
+        let rebuilt = x_step(alpha, a_len).compose(&z_step(theta, d));
+        if (rebuilt.r - t.r).amax() > TOL || (rebuilt.p - t.p).amax() > TOL {
+            return None;
+        }
+        rows.push(Row {
+            alpha,
+            a: a_len,
+            d,
+            theta,
+        });
+        let before = frames.last().copied().unwrap_or(*first_parent);
+        frames.push(before.compose(&rebuilt));
+        prev_urdf = a.frame;
+    }
+    Some(Fit {
+        base: *first_parent,
+        rows,
+        frames,
+        notes: vec!["the URDF's joint frames are MDH frames already: kept as they are".into()],
+    })
+}
+
 /// Fits MDH rows to `axes` (base to tip, at least one) and the tip frame (world, q = 0).
 pub(crate) fn fit(axes: &[AxisLine], tip: &Frame) -> Fit {
     assert!(!axes.is_empty(), "fit needs at least one axis");
@@ -390,6 +438,76 @@ mod tests {
             }
         );
         assert_eq!(f.base, f.frames[0]);
+    }
+
+    #[test]
+    fn frames_that_are_mdh_already_are_kept() {
+        // URDF joint frames built from an MDH table (a base offset, odd twists and offsets, a
+        // right angle given with rounding): native_fit returns the table
+        let table = [
+            Row {
+                alpha: 0.0,
+                a: 0.0,
+                d: 0.3,
+                theta: 0.2,
+            },
+            Row {
+                alpha: -FRAC_PI_2 + 1e-15,
+                a: 0.05,
+                d: -0.02,
+                theta: -1.1,
+            },
+            Row {
+                alpha: 0.7,
+                a: 0.4,
+                d: 0.0,
+                theta: PI,
+            },
+            Row {
+                alpha: FRAC_PI_2,
+                a: 0.0,
+                d: 0.35,
+                theta: 0.0,
+            },
+        ];
+        let parent = Frame {
+            r: rpy_to_matrix(0.1, -0.2, 0.3),
+            p: Vector3::new(0.5, 0.1, -0.2),
+        };
+        let mut f = parent;
+        let axes: Vec<AxisLine> = table
+            .iter()
+            .enumerate()
+            .map(|(i, row)| {
+                f = f.compose(&row_transform(row, 0.0, false));
+                AxisLine {
+                    name: format!("j{i}"),
+                    frame: f,
+                    axis: Vector3::z(),
+                }
+            })
+            .collect();
+        let got = native_fit(&axes, &parent).unwrap();
+        assert_eq!(got.base, parent);
+        for (g, w) in got.rows.iter().zip(&table) {
+            assert!(
+                (g.alpha - w.alpha).abs() < 1e-14 && (g.theta - w.theta).abs() < 1e-14,
+                "{g:?} {w:?}"
+            );
+            assert!(
+                (g.a - w.a).abs() < 1e-15 && (g.d - w.d).abs() < 1e-15,
+                "{g:?} {w:?}"
+            );
+        }
+        assert_eq!(got.rows[1].alpha, -FRAC_PI_2, "snapped");
+        // an axis other than +z, or an origin off the MDH form, is not native
+        let mut bent = axes.clone();
+        bent[2].axis = Vector3::y();
+        assert!(native_fit(&bent, &parent).is_none());
+        let mut shifted = axes.clone();
+        let sideways = shifted[1].frame.r * Vector3::new(0.0, 0.01, 0.0);
+        shifted[2].frame.p += sideways;
+        assert!(native_fit(&shifted, &parent).is_none());
     }
 
     #[test]
