@@ -251,18 +251,21 @@ fn find_example_robot_data() -> PathBuf {
     let out = std::process::Command::new("python3")
         .args([
             "-c",
-            "import sysconfig; print(sysconfig.get_paths()['purelib'])",
+            // a venv with --system-site-packages sees the wheel in the base interpreter's site
+            "import site, sysconfig; print('\\n'.join([sysconfig.get_paths()['purelib'], *site.getsitepackages()]))",
         ])
         .output()
         .expect("python3 runs");
-    let site = String::from_utf8(out.stdout).unwrap().trim().to_string();
-    let p = PathBuf::from(site).join("cmeel.prefix/share/example-robot-data/robots");
-    assert!(
-        p.is_dir(),
-        "example-robot-data not found at {} (pip install example-robot-data, or set EXAMPLE_ROBOT_DATA)",
-        p.display()
-    );
-    p
+    let sites = String::from_utf8(out.stdout).unwrap();
+    let found = sites
+        .lines()
+        .map(|s| PathBuf::from(s.trim()).join("cmeel.prefix/share/example-robot-data/robots"))
+        .find(|p| p.is_dir());
+    found.unwrap_or_else(|| {
+        panic!(
+            "example-robot-data not found in {sites:?} (pip install example-robot-data, or set EXAMPLE_ROBOT_DATA)"
+        )
+    })
 }
 
 /// A small deterministic generator (xorshift64*), uniform in [0, 1).
