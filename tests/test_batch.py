@@ -325,3 +325,16 @@ def test_summary_of_a_long_batch_groups_by_sweep_point(serial: tuple[list[Path],
                                                                                 sort_keys=True)))
         assert [c for c in line.split() if c != "│"][1:4] == ["12", "6", "6"]  # jobs, ok, error
     assert text.count("error: ") == 10 and "... and 14 more errors" in text
+
+
+def test_key_changes_with_the_build(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A result cached by one build is not reused by another with the same version string: the
+    key includes the fingerprint of the native module and the package sources."""
+    from cubearm.batch import job as job_mod
+    from cubearm._build import fingerprint
+
+    j = job_mod.Job(path="t.toml", text="[task]\n")
+    a = j.key
+    assert len(fingerprint()) == 64 and fingerprint() == fingerprint()
+    monkeypatch.setattr(job_mod, "fingerprint", lambda: "0" * 64)
+    assert j.key != a

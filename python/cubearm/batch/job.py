@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from .. import __version__
+from .._build import fingerprint
 from ..errors import CubearmError
 from ..robot import builtin_names
 from .columns import empty_row
@@ -58,10 +59,10 @@ class Job:
 
     @property
     def key(self) -> str:
-        """sha256 (hex) of the format, cubearm's version, the task and robot file contents, the
-        sweep point and the check rate."""
+        """sha256 (hex) of the format, cubearm's version and build (:func:`cubearm._build.fingerprint`),
+        the task and robot file contents, the sweep point and the check rate."""
         robot = None if self.robot_text is None else hashlib.sha256(self.robot_text.encode("utf-8")).hexdigest()
-        blob = json.dumps({"format": FORMAT, "cubearm": __version__, "task": self.task_sha256, "robot": robot,
+        blob = json.dumps({"format": FORMAT, "cubearm": __version__, "build": fingerprint(), "task": self.task_sha256, "robot": robot,
                            "point": canonical(self.point), "rate_hz": self.rate_hz,
                            "unreadable": self.read_error if self.text is None else ""}, sort_keys=True)
         return hashlib.sha256(blob.encode("utf-8")).hexdigest()
