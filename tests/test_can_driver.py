@@ -13,12 +13,14 @@ import pytest
 import cubearm
 from cubearm.can import (
     FrameLog,
+    KinematicBackend,
     ModuleError,
     Param,
     PowerCubeBus,
     SimClock,
     SimulatedArm,
     State,
+    Tolerances,
     discrete_gains,
     read_csv,
     run_on_bus,
@@ -125,7 +127,7 @@ def test_move_ramp_extended_is_three_round_trips_and_returns_position_and_state(
 
 
 def test_move_step_reaches_the_target_in_the_time(make):
-    driver, arm = make()
+    driver, arm = make(backend=KinematicBackend(ROBOT))  # the module's step command exactly
     driver.move_step(4, 0.3, 0.5)
     assert sent(driver.log, "tx")[-1] == (0x0E4, b"\x0b\x06" + struct.pack("<f", 0.3) + b"\xf4\x01")
     driver.clock.sleep(0.25)
@@ -135,7 +137,7 @@ def test_move_step_reaches_the_target_in_the_time(make):
 
 
 def test_current_mode_drives_an_unloaded_module_at_the_model_velocity(make):
-    driver, arm = make()
+    driver, arm = make(backend=KinematicBackend(ROBOT))  # current mode: a module on a bench
     arm.backend.loaded = False
     pos, st = driver.set_current_extended(6, 2.0)
     assert sent(driver.log, "tx")[-1] == (0x0E6, b"\x0b\x12\x00\x00\x00\x40")
@@ -338,7 +340,7 @@ def test_tracking_over_the_bus(make, scheme, cycle, T):
     # the pipelined scheme sends 5x the frames per second: a shorter, smaller (feasible) motion
     t_end, q1 = (1.6, Q1) if scheme != "pipelined" else (1.0, Q0 + 0.4 * (Q1 - Q0))
     ref = quintic(Q0, q1, t_end - 0.3)
-    r = run_on_bus(driver, ROBOT, ref, discrete_gains(T), t_end, scheme=scheme)
+    r = run_on_bus(driver, ROBOT, ref, discrete_gains(T), t_end, scheme=scheme, state_poll="off")
     assert r.completed and r.stop_reason == "completed"
     assert r.max_error(0.2).max() < 0.02
     assert r.max_velocity_error(0.2).max() < 0.2
@@ -368,7 +370,7 @@ def test_tracking_over_the_bus(make, scheme, cycle, T):
 def test_paper_scheme_cycle_is_18_round_trips_of_about_0_9_ms(make):
     driver, arm = make(q0=Q0)
     ref = quintic(Q0, Q0, 1.0)
-    r = run_on_bus(driver, ROBOT, ref, discrete_gains(0.0164), 0.5, finish="none")
+    r = run_on_bus(driver, ROBOT, ref, discrete_gains(0.0164), 0.5, finish="none", state_poll="off")
     per_frame = [f for f in driver.log.frames("tx") if P.module_of(f.can_id) == 1]
     assert r.cycle_mean == pytest.approx(0.0164, rel=0.01)
     assert r.cycle_mean / 18 == pytest.approx(0.91e-3, rel=0.02)
@@ -380,7 +382,8 @@ def test_initial_error_is_removed_without_position_overshoot(make):
     q_start[1] -= math.radians(20.0)
     driver, arm = make(q0=q_start)
     ref = quintic(Q0, Q0, 1.0)
-    r = run_on_bus(driver, ROBOT, ref, discrete_gains(0.0164), 2.5, finish="none")
+    wide = Tolerances.for_robot(ROBOT, start=0.4, path=0.4)  # a start 20 deg off, on purpose
+    r = run_on_bus(driver, ROBOT, ref, discrete_gains(0.0164), 2.5, finish="none", tolerances=wide)
     e = r.error[:, 1]
     assert e[0] == pytest.approx(-math.radians(20.0), abs=1e-3)
     assert e.max() < 2e-3  # approaches from below, no overshoot past the reference
@@ -408,9 +411,9 @@ def test_real_time_run_against_a_threaded_arm(make):
 
 
 def test_simulated_arm_needs_a_bus_or_channel():
-    with pytest.raises(ValueError):
+    with pytest.raises(cubearm.InputError):
         SimulatedArm(ROBOT)
-    with pytest.raises(ValueError, match="module_ids"):
+    with pytest.raises(cubearm.InputError, match="module_ids"):
         SimulatedArm(ROBOT, channel="x-ids", module_ids=[1, 1, 2, 3, 4, 5])
 
 
@@ -418,9 +421,9 @@ def test_simulated_runs_are_deterministic_for_a_seed(make):
     logs = []
     for _ in range(2):
         driver, arm = make(q0=Q0, seed=5)
-        run_on_bus(driver, ROBOT, quintic(Q0, Q1, 0.3), discrete_gains(0.0164), 0.3, finish="halt")
+        run_on_bus(driver, ROBOT, quintic(Q0, Q1, 1.0), discrete_gains(0.0164), 0.3, finish="halt")
         logs.append([(r.t_ns, r.direction, r.can_id, r.data) for r in driver.log.records])
     assert logs[0] == logs[1] and len(logs[0]) > 300
     driver, arm = make(q0=Q0, seed=6)
-    run_on_bus(driver, ROBOT, quintic(Q0, Q1, 0.3), discrete_gains(0.0164), 0.3, finish="halt")
+    run_on_bus(driver, ROBOT, quintic(Q0, Q1, 1.0), discrete_gains(0.0164), 0.3, finish="halt")
     assert [(r.t_ns, r.direction, r.can_id, r.data) for r in driver.log.records] != logs[0]  # jitter draws differ

@@ -29,7 +29,8 @@ def test_bus_run_on_the_rigid_body_arm_tracks_like_the_direct_simulation(traj: c
     r = traj.robot
     driver, arm = simulated_bus(r, q0=traj.sample(0.0)[0], backend=PowerCubeBackend(r))
     try:
-        res = run_on_bus(driver, r, lambda t: traj.sample(t)[:3], design_gains().kd, traj.duration + 0.5)
+        # 2 round trips per module plus the state read: the paper's 18 round trips a cycle
+        res = run_on_bus(driver, r, traj, design_gains().kd, traj.duration + 0.5, scheme="acc")
     finally:
         driver.close()
         arm.close()

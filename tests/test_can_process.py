@@ -8,22 +8,41 @@ import subprocess
 import sys
 import time
 
-import numpy as np
+import can
+import msgpack  # noqa: F401  (python-can's udp_multicast needs it: a missing peer fails, never skips)
 import pytest
 
 import cubearm
 
-can = pytest.importorskip("can")
-pytest.importorskip("msgpack")  # python-can's udp_multicast needs it
-
 GROUP = "239.74.163.77"
+
+
+def wait_for_line(p: subprocess.Popen, text: str, timeout: float = 60.0) -> str:
+    """The child's first stdout line containing ``text`` (its ready line), read as it comes; fails
+    if the child exits or says nothing of the kind within ``timeout`` s."""
+    import selectors
+
+    sel = selectors.DefaultSelector()
+    assert p.stdout is not None
+    sel.register(p.stdout, selectors.EVENT_READ)
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if not sel.select(timeout=max(0.0, deadline - time.monotonic())):
+            break
+        line = p.stdout.readline()
+        if not line:
+            break
+        if text in line:
+            return line
+    err = p.stderr.read() if p.poll() is not None and p.stderr else ""
+    raise AssertionError(f"no {text!r} line from the child within {timeout} s (exit {p.poll()}): {err}")
 
 
 @pytest.fixture()
 def arm_process():
     p = subprocess.Popen([sys.executable, "-m", "cubearm.can", "--interface", "udp_multicast", "--channel", GROUP],
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(2.0)  # imports and socket set-up of the other process
+    wait_for_line(p, "Ctrl-C stops")  # its socket is open and its modules answer
     yield p
     p.terminate()
     try:

@@ -13,6 +13,7 @@ import pytest
 import cubearm
 from cubearm.can import (
     FrameLog,
+    KinematicBackend,
     PowerCubeBus,
     SafetyError,
     SafetyGuard,
@@ -144,12 +145,27 @@ def test_power_fault(rig):
     assert arm.all_halted()
 
 
-def test_halted_module_is_caught_by_the_state_poll(rig):
+def test_halted_module_is_caught_by_the_round_robin_state_poll(rig):
     driver, arm = rig()
     arm.inject("halt", 6, at=0.3)
-    e = run_until_fault(driver, state_poll_every=1)
+    e = run_until_fault(driver, state_poll="round-robin")
     assert e.module == 6 and e.reason.startswith("module 6 reports") and "HALTED" in e.reason
     assert 0.3 < e.t < 0.3 + 7 * 0.0174  # each module's state is read every 6 cycles
+    finish_and_check_log(driver, arm)
+    assert arm.all_halted()
+
+
+def test_halted_module_is_caught_within_one_cycle_by_default(rig):
+    driver, arm = rig()
+    arm.inject("halt", 6, at=0.3)
+    e = run_until_fault(driver)
+    assert e.module == 6 and e.reason.startswith("module 6 reports") and "HALTED" in e.reason
+    cycle = e.result.cycle_mean
+    assert e.result.round_trips_per_cycle == 24 and cycle == pytest.approx(24 * 0.91e-3, rel=0.03)
+    # every module's state is read every cycle: the first HALT within one cycle of the fault
+    fault = next(f.t_ns for f in arm.frames if f.note == "module 6: fault halt")
+    halt = next(r.t_ns for r in driver.log.frames("tx") if r.data == b"\x02")
+    assert 0 < (halt - fault) * 1e-9 < cycle + 0.002
     finish_and_check_log(driver, arm)
     assert arm.all_halted()
 
@@ -238,11 +254,11 @@ def test_targets_are_clamped_into_the_limits(rig):
     q0 = Q0.copy()
     q0[4] = ROBOT.q_max[4] - 0.3
     driver, arm = rig(q0=q0)
-    beyond = q0.copy()
-    beyond[4] = ROBOT.q_max[4] + 0.5
+    edge = q0.copy()
+    edge[4] = ROBOT.q_max[4]
 
-    def ref(t):  # a reference that leaves the joint range
-        return ref_quintic(t, q0, beyond, 0.8)
+    def ref(t):  # a reference that ends on the joint limit: every far ramp target is beyond it
+        return ref_quintic(t, q0, edge, 0.8)
 
     r = run_on_bus(driver, ROBOT, ref, GAINS, 1.2, finish="halt")
     assert r.completed
@@ -254,7 +270,7 @@ def test_targets_are_clamped_into_the_limits(rig):
 
 
 def test_velocity_acceleration_and_current_are_clamped(rig):
-    driver, arm = rig()
+    driver, arm = rig(backend=KinematicBackend(ROBOT))  # current mode: modules on a bench
     g = SafetyGuard(driver, ROBOT)
     driver.enable_watchdog(1)
     g.move_ramp_extended(0, 0.5, 100.0, 1e4, position=0.0)

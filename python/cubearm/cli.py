@@ -1,29 +1,53 @@
 """The ``cubearm`` command.
 
-User mistakes (a bad file, an unreachable pose, a wrong argument) end with one line on stderr
-naming what is wrong and exit status 2; nothing is half-written.
+Every command goes through one wrapper (:func:`dispatch`): a user's mistake (a bad file, an
+unreachable pose, a wrong option value) ends with one line on stderr naming what is wrong and exit
+status 2; a trajectory refused before motion or a run stopped by a safety rule also 2 (every
+module was halted first); Ctrl-C 130, SIGTERM 143, SIGHUP 129 (the arm halted first); a bug 70,
+with the traceback when ``CUBEARM_DEBUG=1``. Nothing is half-written.
+
+Each command is one ``add_<name>(sub, common)`` that adds its parser and one ``cmd_<name>(args)``
+that runs it; :data:`COMMANDS` lists the ``add_`` functions (add a command by appending one).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
+import os
 import sys
 import time
+import traceback
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from . import __version__
+from . import __version__, _bounds
 from ._io import write_atomic
-from .errors import CubearmError
+from .errors import CubearmError, InputError
 from .pose import matrix_to_rpy, pose
 from .robot import Robot, builtin_names, builtin_toml
+
+#: Exit status of a bug (EX_SOFTWARE).
+EXIT_INTERNAL = 70
 
 
 def _robot(args: argparse.Namespace) -> Robot:
     return Robot.load(args.robot)
+
+
+def read_text(path: str | os.PathLike[str], what: str) -> str:
+    """The UTF-8 text of a file, or a CubearmError naming the file and what it should be."""
+    try:
+        data = Path(path).read_bytes()
+    except OSError as e:
+        raise CubearmError(f"{path}: cannot read the {what}: {e.strerror or e}") from None
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise CubearmError(f"{path}: the {what} is not UTF-8 text (byte {e.start}: {data[e.start:e.start + 1]!r})") from None
 
 
 def _angles(values: Sequence[float], rad: bool) -> np.ndarray:
@@ -44,6 +68,26 @@ def _pose_dict(t: np.ndarray, rad: bool) -> dict[str, Any]:
     }
 
 
+def _finite_float(text: str) -> float:
+    """argparse type: a finite float (angles, positions)."""
+    try:
+        x = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not math.isfinite(x):
+        raise argparse.ArgumentTypeError(f"must be finite, got {text}")
+    return x
+
+
+# -- fk -------------------------------------------------------------------------------------------
+def add_fk(sub: Any, common: argparse.ArgumentParser) -> None:
+    f = sub.add_parser("fk", parents=[common], help="flange pose for joint angles")
+    f.add_argument("q", nargs=6, type=_finite_float, metavar="Q", help="six joint angles (deg, or rad with --rad)")
+    f.add_argument("--rad", action="store_true", help="angles in radians")
+    f.add_argument("--json", action="store_true", help="JSON output")
+    f.set_defaults(func=cmd_fk)
+
+
 def cmd_fk(args: argparse.Namespace) -> int:
     r = _robot(args)
     q = _angles(args.q, args.rad)
@@ -57,6 +101,18 @@ def cmd_fk(args: argparse.Namespace) -> int:
         print(f"roll pitch yaw ({u}): {np.array2string(np.array(d['rpy_rad' if args.rad else 'rpy_deg']), precision=6)}")
         print(np.array2string(t, precision=6, suppress_small=True))
     return 0
+
+
+# -- ik -------------------------------------------------------------------------------------------
+def add_ik(sub: Any, common: argparse.ArgumentParser) -> None:
+    i = sub.add_parser("ik", parents=[common], help="every joint solution within the limits for a pose")
+    i.add_argument("--xyz", nargs=3, type=_finite_float, metavar=("X", "Y", "Z"), help="flange position, m")
+    i.add_argument("--rpy", nargs=3, type=_finite_float, metavar=("R", "P", "Y"), help="roll pitch yaw (deg, or rad with --rad)")
+    i.add_argument("--matrix", nargs=16, type=_finite_float, metavar="M", help="the 4x4 pose, row-major")
+    i.add_argument("--near", nargs=6, type=_finite_float, metavar="Q", help="only the solution nearest these angles")
+    i.add_argument("--rad", action="store_true", help="angles in radians")
+    i.add_argument("--json", action="store_true", help="JSON output")
+    i.set_defaults(func=cmd_ik)
 
 
 def _target(args: argparse.Namespace) -> np.ndarray:
@@ -88,12 +144,24 @@ def cmd_ik(args: argparse.Namespace) -> int:
     return 0 if status.ok else 2
 
 
+# -- robot show -----------------------------------------------------------------------------------
+def add_robot(sub: Any, common: argparse.ArgumentParser) -> None:
+    rb = sub.add_parser("robot", help="robot files")
+    rsub = rb.add_subparsers(dest="robot_command", required=True)
+    show = rsub.add_parser("show", parents=[common], help="the robot's parameters (SI in JSON, degrees in the table)")
+    g = show.add_mutually_exclusive_group()
+    g.add_argument("--json", action="store_true", help="JSON output (SI units)")
+    g.add_argument("--toml", action="store_true", help="print the robot file")
+    show.set_defaults(func=cmd_robot_show)
+
+
 def cmd_robot_show(args: argparse.Namespace) -> int:
     if args.toml:
         if args.robot in builtin_names():
             sys.stdout.write(builtin_toml(args.robot))
         else:
-            sys.stdout.write(Path(args.robot).read_text(encoding="utf-8"))
+            Robot.load(args.robot)  # a robot file, not just any text
+            sys.stdout.write(read_text(args.robot, "robot file"))
         return 0
     r = _robot(args)
     d = r.to_dict()
@@ -115,6 +183,13 @@ def cmd_robot_show(args: argparse.Namespace) -> int:
     return 0
 
 
+# -- export-urdf ----------------------------------------------------------------------------------
+def add_export_urdf(sub: Any, common: argparse.ArgumentParser) -> None:
+    u = sub.add_parser("export-urdf", parents=[common], help="write the robot as URDF")
+    u.add_argument("-o", "--output", help="output file (default: stdout)")
+    u.set_defaults(func=cmd_export_urdf)
+
+
 def cmd_export_urdf(args: argparse.Namespace) -> int:
     r = _robot(args)
     text = r.to_urdf()
@@ -126,20 +201,65 @@ def cmd_export_urdf(args: argparse.Namespace) -> int:
     return 0
 
 
+# -- plan -----------------------------------------------------------------------------------------
+def add_plan(sub: Any, common: argparse.ArgumentParser) -> None:
+    pl = sub.add_parser("plan", help="plan the time-jerk optimal trajectory of a task file")
+    pl.add_argument("task", help="task file (TOML)")
+    pl.add_argument("--out", default="out", help="output folder (default out/)")
+    pl.add_argument("--rate", type=_bounds.RATE_HZ.arg("--rate"), default=100.0,
+                    help=f"CSV sample rate, Hz, in {_bounds.RATE_HZ} (default 100)")
+    pl.add_argument("--json", action="store_true", help="JSON summary")
+    pl.add_argument("--fig1-at", default="start", metavar="WHICH",
+                    help="configuration drawn in fig1.png: 'start' (default) or a via-point number")
+    pl.add_argument("--quiet", action="store_true", help="no progress display")
+    pl.add_argument("--allow-collisions", action="store_true",
+                    help="write the files even when the trajectory collides, for inspection "
+                    "(exit 0 with a warning; `cubearm run` still refuses such a trajectory)")
+    pl.set_defaults(func=cmd_plan)
+
+
+def environment_record(task: Any, environment: Sequence[Any]) -> dict[str, Any]:
+    """What trajectory.json records of the task's cell, so that `cubearm run` checks the same
+    collisions: the task file, the margin (m) and every environment box (m, rotation matrix)."""
+    boxes = []
+    for b in environment:
+        for i in range(len(b.center)):
+            boxes.append({"name": b.names[i] if getattr(b, "names", None) else f"box {len(boxes) + 1}",
+                          "center": b.center[i].tolist(), "size": b.size[i].tolist(),
+                          "rotation": b.rotation[i].tolist()})
+    return {"task": str(Path(task.origin).resolve()) if task.origin and not task.origin.startswith("<") else None,
+            "margin": float(task.margin), "boxes": boxes}
+
+
 def cmd_plan(args: argparse.Namespace) -> int:
-    from .report.fig1 import fig1
-    from .report.fig2 import fig2
-    from .task import load_task
-    from .task_plan import plan_task
+    import dataclasses
 
     from .progress import bar
+    from .report.fig1 import fig1
+    from .report.fig2 import fig2
     from .report.plan_report import write_plan_report
+    from .task import load_task
+    from .task_plan import TrajectoryCollisionError, plan_task
 
     task = load_task(args.task)
+    if task.collision_check == "error":
+        task = dataclasses.replace(task, collision_check="warn")  # the CLI decides below, after the check
     t0 = time.perf_counter()
-    with bar(f"planning {task.name}", None, args.quiet):
-        # joint or Cartesian: IK (Cartesian), via-point and trajectory collision checks, the planner
-        result = plan_task(task.robot, task)
+    # joint or Cartesian: IK (Cartesian), via-point and trajectory collision checks, the planner
+    try:
+        with bar(f"planning {task.name}", None, args.quiet):
+            result = plan_task(task.robot, task)
+    except TrajectoryCollisionError as e:  # pragma: no cover - "warn" keeps the plan instead
+        assert e.plan is not None
+        result = e.plan
+    coll = result.collision
+    if coll is not None and not coll.ok and not args.allow_collisions:
+        seg = int(np.searchsorted(result.trajectory.via_times, coll.t, side="right"))
+        seg = min(max(seg, 1), len(result.via_points) - 1)
+        raise CubearmError(
+            f"{args.task}: the trajectory collides at t = {coll.t:.4f} s (between via-points {seg - 1} and {seg}): "
+            f"{coll.pair} (margin {1e3 * coll.margin:g} mm); change the via-points or the environment "
+            "(--allow-collisions writes the files for inspection; `cubearm run` refuses them)")
     traj = result.trajectory
     via = result.via_points
     at = args.fig1_at
@@ -152,9 +272,12 @@ def cmd_plan(args: argparse.Namespace) -> int:
             raise CubearmError(f"--fig1-at: expected 'start' or a via-point number 0..{len(via) - 1}, got {at!r}") from None
         if not 0 <= k < len(via):
             raise CubearmError(f"--fig1-at: via-point {k} does not exist (0..{len(via) - 1})")
+    _bounds.samples("--rate", args.rate, traj.duration, joints=1, cap=_bounds.MAX_CSV_ROWS)
     out = Path(args.out)
+    doc = json.loads(traj.to_json())
+    doc["environment"] = environment_record(task, result.environment)
     traj.to_csv(str(out / "trajectory.csv"), rate_hz=args.rate)
-    write_atomic(out / "trajectory.json", traj.to_json())
+    write_atomic(out / "trajectory.json", json.dumps(doc, indent=1))
     fig2(traj, out / "fig2.png", title=f"{task.name}: {traj.duration:.2f} s")
     fig1(task.robot, via[k], out / "fig1.png", env=result.environment, margin=task.margin,
          title=f"{task.name}: via-point {k}{' (start)' if k == 0 else ''}, q = "
@@ -162,7 +285,6 @@ def cmd_plan(args: argparse.Namespace) -> int:
     check = traj.check(1000.0)
     with bar("writing the report (3D view)", None, args.quiet):
         write_plan_report(out, result, check)
-    coll = result.collision
     summary = {
         "task": task.name, "robot": task.robot.name, "duration_s": traj.duration, "objective": traj.objective,
         "h_s": traj.h.tolist(), "iterations": traj.stats["iterations"], "solve_time_s": traj.stats["solve_time_s"],
@@ -179,7 +301,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
                                          "report.html")],
     }
     if coll is not None and not coll.ok:
-        print(f"cubearm: warning: {coll}", file=sys.stderr)
+        print(f"cubearm: warning: {coll} (written for inspection; `cubearm run` refuses it)", file=sys.stderr)
     if args.json:
         print(json.dumps(summary))
     else:
@@ -198,39 +320,237 @@ def cmd_plan(args: argparse.Namespace) -> int:
     return 0
 
 
-def cmd_run(args: argparse.Namespace) -> int:
-    from .can import FrameLog, PowerCubeBus, open_bus, run_on_bus, simulated_bus
-    from .control import design_gains
+# -- run ------------------------------------------------------------------------------------------
+def _degrees_arg(name: str) -> Callable[[str], float]:
+    """argparse type: a tolerance in degrees, checked against ANGLE_TOL_RAD, returned in rad."""
+    rad = _bounds.ANGLE_TOL_RAD.arg(name)
+
+    def parse(text: str) -> float:
+        try:
+            return rad(str(math.radians(float(text))))
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a number of degrees, got {text!r}") from None
+        except argparse.ArgumentTypeError:
+            raise argparse.ArgumentTypeError(f"must be a finite angle in (0, 180] deg, got {text}") from None
+
+    return parse
+
+
+def _current_arg(text: str) -> float | None:
+    if text.lower() in ("none", "off"):
+        return None
+    try:
+        x = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a current in A or 'none', got {text!r}") from None
+    if not (math.isfinite(x) and 0 < x <= 1e4):
+        raise argparse.ArgumentTypeError(f"must be a finite current in (0, 10000] A, got {text}")
+    return x
+
+
+def add_run(sub: Any, common: argparse.ArgumentParser) -> None:
+    from .can.supervision import GOAL_TOLERANCE, JUMP_TOLERANCE, PATH_TOLERANCE, START_TOLERANCE
+
+    rn = sub.add_parser("run", parents=[common], help="track a planned trajectory over the CAN bus (or simulated modules)",
+                        description="Checks the trajectory against the robot (every limit at 1 kHz, intervals, via-points, "
+                        "collisions with the task's cell), then tracks it with the paper's controller, supervised "
+                        "(start, path, goal and position-jump tolerances, every module's state each cycle).")
+    rn.add_argument("trajectory", help="trajectory.json from `cubearm plan`")
+    rn.add_argument("--bus", default="sim", help="'sim' (simulated modules, virtual bus) or INTERFACE:CHANNEL, "
+                    "e.g. socketcan:can0, pcan:PCAN_USBBUS1, virtual:ch0")
+    rn.add_argument("--scheme", choices=("paper", "acc", "pipelined"), default="acc",
+                    help="commands per cycle: the paper's 3 round trips per module, 2 (ramp velocity set once; the "
+                    "default, which with the state read of every module is the paper's 18 round trips and 16.4 ms), "
+                    "or 2 pipelined over all modules")
+    rn.add_argument("--state-poll", choices=("all", "round-robin", "off"), default="all",
+                    help="read every module's state word every cycle (default: a module halted by itself is seen within "
+                    "one cycle), one module per cycle, or never")
+    rn.add_argument("--period", type=_bounds.PERIOD_S.arg("--period"), default=0.0164,
+                    help=f"controller design period, s, in {_bounds.PERIOD_S} (default 16.4 ms)")
+    rn.add_argument("--settle", type=_bounds.SETTLE_S.arg("--settle"), default=0.5,
+                    help=f"time after the trajectory's end, s, in {_bounds.SETTLE_S} (default 0.5)")
+    rn.add_argument("--task", help="task file whose environment boxes and margin the collision check uses "
+                    "(default: the cell recorded in trajectory.json by `cubearm plan`)")
+    rn.add_argument("--current-limit", type=_current_arg, default=25.0, metavar="A",
+                    help="total current limit of the pre-motion check, A, or 'none' (default 25, the paper's)")
+    for name, default, what in (("start", START_TOLERANCE, "distance from the trajectory's start before motion"),
+                                ("path", PATH_TOLERANCE, "tracking error while moving"),
+                                ("goal", GOAL_TOLERANCE, "distance from the final position at the end"),
+                                ("jump", JUMP_TOLERANCE, "position jump beyond the module's maximum velocity")):
+        rn.add_argument(f"--{name}-tolerance", type=_degrees_arg(f"--{name}-tolerance"), nargs="+", metavar="DEG",
+                        default=None, help=f"largest {what}, deg: one value or one per joint (default "
+                        f"{math.degrees(default):.2f})")
+    rn.add_argument("--go-to-start", action="store_true",
+                    help="if the arm is not at the trajectory's start, first move there slowly (a planned, checked "
+                    "move at --approach-speed of the limits)")
+    rn.add_argument("--approach-speed", type=_bounds.FRACTION.arg("--approach-speed"), default=0.2, metavar="FRACTION",
+                    help="fraction of the velocity, acceleration and jerk limits for --go-to-start (default 0.2)")
+    rn.add_argument("--sim-start", nargs="+", type=_finite_float, metavar="DEG",
+                    help="--bus sim: the simulated arm starts at these joint angles (deg) instead of the trajectory's start")
+    rn.add_argument("--log", help="CSV log of every frame sent and received (refuses to overwrite the input files)")
+    rn.add_argument("--dry-run", action="store_true", help="send nothing; log what would be sent")
+    rn.set_defaults(func=cmd_run)
+
+
+def load_trajectory(path: str, robot: Robot | None) -> tuple[Any, dict[str, Any]]:
+    """A trajectory file: (the Trajectory, the JSON document). One clear InputError for a file
+    that is not UTF-8, not JSON, not an object, or not a cubearm trajectory."""
     from .trajectory import Trajectory
 
+    text = read_text(path, "trajectory")
     try:
-        text = Path(args.trajectory).read_text(encoding="utf-8")
-    except OSError as e:
-        raise CubearmError(f"{args.trajectory}: cannot read the trajectory: {e.strerror}") from None
-    robot = _robot(args) if args.robot != "powercube6" else None
-    traj = Trajectory.from_json(text, robot)
+        doc = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise InputError(f"{path}: not JSON ({e.msg} at line {e.lineno}, column {e.colno})") from None
+    if not isinstance(doc, dict):
+        raise InputError(f"{path}: expected a trajectory object from `cubearm plan`, got a JSON {type(doc).__name__}")
+    try:
+        traj = Trajectory.from_json(text, robot)
+    except CubearmError as e:
+        raise type(e)(f"{path}: {e}") from None
+    except (AttributeError, KeyError, TypeError, ValueError, IndexError) as e:
+        raise InputError(f"{path}: not a valid cubearm trajectory ({type(e).__name__}: {e})") from None
+    return traj, doc
+
+
+def _recorded_environment(path: str, doc: dict[str, Any]) -> tuple[list[Any], float] | None:
+    from .collision import Box
+
+    rec = doc.get("environment")
+    if rec is None:
+        return None
+    try:
+        margin = _bounds.SWEEP_MARGIN_M.check(rec["margin"], "environment.margin")
+        boxes = [Box(b["center"], b["size"], rotation=b["rotation"], name=str(b.get("name", "box")))
+                 for b in rec["boxes"]]
+    except CubearmError as e:
+        raise InputError(f"{path}: environment: {e}") from None
+    except (KeyError, TypeError, AttributeError) as e:
+        raise InputError(f"{path}: environment: malformed ({type(e).__name__}: {e})") from None
+    return boxes, margin
+
+
+def _same_file(a: str, b: str) -> bool:
+    try:
+        return Path(a).resolve() == Path(b).resolve() or (Path(a).exists() and os.path.samefile(a, b))
+    except OSError:
+        return False
+
+
+def _tolerances(args: argparse.Namespace, robot: Robot) -> Any:
+    from .can.supervision import Tolerances
+
+    kw = {}
+    for name in ("start", "path", "goal", "jump"):
+        v = getattr(args, f"{name}_tolerance")
+        if v is not None:
+            if len(v) not in (1, robot.dof):
+                raise InputError(f"--{name}-tolerance: give one value or {robot.dof} (one per joint), got {len(v)}")
+            kw[name] = v if len(v) > 1 else v[0]
+    return Tolerances.for_robot(robot, **kw)
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    from .can import FrameLog, PowerCubeBus, SafetyGuard, open_bus, run_on_bus, simulated_bus
+    from .can.approach import go_to_start
+    from .can.validate import validate_for_motion
+    from .control import design_gains
+
+    robot_arg = _robot(args) if args.robot != "powercube6" else None
+    traj, doc = load_trajectory(args.trajectory, robot_arg)
     robot = traj.robot
+    inputs = [args.trajectory] + [p for p in (args.task, args.robot) if p and Path(p).exists()]
+    if args.log and any(_same_file(args.log, p) for p in inputs):
+        raise InputError(f"--log {args.log}: that is an input file; give the frame log another name")
+    if args.task:
+        from .task import load_task
+
+        task = load_task(args.task)
+        env, margin = list(task.environment), float(task.margin)
+        where = f"the cell of {args.task}"
+    else:
+        rec = _recorded_environment(args.trajectory, doc)
+        env, margin = rec if rec is not None else ([], 0.005)
+        where = "the cell recorded by `cubearm plan`" if rec is not None else "no environment known (give --task)"
+    tol = _tolerances(args, robot)
+    # every check before the bus is opened: a refused trajectory sends nothing at all
+    check = validate_for_motion(traj, robot, env, margin=margin, current_limit=args.current_limit)
+    print(f"trajectory {check.summary()} ({where})")
+    g = design_gains(args.period)
     q0 = traj.sample(0.0)[0]
     log = FrameLog(args.log, keep=False) if args.log else FrameLog(keep=False)
-    if args.bus == "sim":
-        # simulated modules on a virtual bus with a simulated clock, placed at the start
-        driver, arm = simulated_bus(robot, q0=q0, driver_kwargs={"log": log, "dry_run": args.dry_run})
-    else:
-        driver = PowerCubeBus(None if args.dry_run else open_bus(args.bus), log=log, dry_run=args.dry_run,
-                              own_bus=True)
-    g = design_gains(args.period)
-    result = run_on_bus(driver, robot, lambda t: traj.sample(t)[:3], g.kd, traj.duration + args.settle,
-                        scheme=args.scheme)
+    driver, arm = None, None
+    try:
+        if args.bus == "sim":
+            start = q0
+            if args.sim_start is not None:
+                if len(args.sim_start) != robot.dof:
+                    raise InputError(f"--sim-start: expected {robot.dof} angles (deg), got {len(args.sim_start)}")
+                start = np.radians(args.sim_start)
+            # simulated modules (the Rust plant) on a virtual bus with a simulated clock
+            driver, arm = simulated_bus(robot, q0=start, driver_kwargs={"log": log, "dry_run": args.dry_run,
+                                                                        "reset_wait": 0.05})
+        else:
+            driver = PowerCubeBus(None if args.dry_run else open_bus(args.bus), log=log, dry_run=args.dry_run,
+                                  own_bus=True)
+        ids = list(range(1, robot.dof + 1))
+        common = dict(scheme=args.scheme, state_poll=args.state_poll, tolerances=tol, env=env, margin=margin,
+                      current_limit=args.current_limit)
+        # from here on any failure (a fault, SIGTERM, a broken pipe) sends HALT to every module first
+        with SafetyGuard(driver, robot, ids).guarded():
+            for m in ids:
+                driver.reset(m)
+            approach = None
+            if args.go_to_start:
+                approach = go_to_start(driver, robot, q0, fraction=args.approach_speed, gains=g.kd, **common)
+            if approach is not None:
+                print(f"moved to the start: {approach.summary().splitlines()[0]}", flush=True)
+            print(f"tracking {args.trajectory} on {args.bus} ({traj.duration:.3f} s)", flush=True)
+            result = run_on_bus(driver, robot, traj, g.kd, traj.duration + args.settle, validated=check, **common)
+    finally:  # after the halt: the driver, the log, the bus and the simulated arm, each once
+        if driver is not None:
+            driver.close()
+        log.close()
+        if arm is not None:
+            arm.close()
     print(result.summary())
     if args.log:
         print(f"frame log: {args.log}")
     return 0 if result.completed else 2
 
 
+# -- identify, demo -------------------------------------------------------------------------------
+def add_identify(sub: Any, common: argparse.ArgumentParser) -> None:
+    from .identify import add_arguments, cmd_identify
+
+    idf = sub.add_parser("identify", help="identify Igap, KB, KM of the modules (paper V-A) by robust regression")
+    add_arguments(idf)
+    idf.set_defaults(func=cmd_identify)
+
+
+def add_demo(sub: Any, common: argparse.ArgumentParser) -> None:
+    d = sub.add_parser("demo", parents=[common], help="the paper's arm and task end to end; report in --out")
+    d.add_argument("--out", default="out", help="output folder (default out/)")
+    d.add_argument("--quiet", action="store_true", help="no progress bar")
+    d.set_defaults(func=cmd_demo)
+
+
 def cmd_demo(args: argparse.Namespace) -> int:
     from .demo import run_demo
 
     return run_demo(Path(args.out), robot_name=args.robot, quiet=args.quiet)
+
+
+def add_batch(sub: Any, common: argparse.ArgumentParser) -> None:
+    from .batch.cli import add_parser
+
+    add_parser(sub)
+
+
+COMMANDS: list[Callable[[Any, argparse.ArgumentParser], None]] = [
+    add_fk, add_ik, add_robot, add_export_urdf, add_plan, add_run, add_identify, add_demo, add_batch,
+]
+"""The ``add_<command>(sub, common)`` functions, in the order of the help."""
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -240,91 +560,43 @@ def build_parser() -> argparse.ArgumentParser:
     common.add_argument("--robot", default="powercube6",
                         help=f"built-in robot ({', '.join(builtin_names())}) or a robot file (default powercube6)")
     sub = p.add_subparsers(dest="command", required=True)
-
-    f = sub.add_parser("fk", parents=[common], help="flange pose for joint angles")
-    f.add_argument("q", nargs=6, type=float, metavar="Q", help="six joint angles (deg, or rad with --rad)")
-    f.add_argument("--rad", action="store_true", help="angles in radians")
-    f.add_argument("--json", action="store_true", help="JSON output")
-    f.set_defaults(func=cmd_fk)
-
-    i = sub.add_parser("ik", parents=[common], help="every joint solution within the limits for a pose")
-    i.add_argument("--xyz", nargs=3, type=float, metavar=("X", "Y", "Z"), help="flange position, m")
-    i.add_argument("--rpy", nargs=3, type=float, metavar=("R", "P", "Y"), help="roll pitch yaw (deg, or rad with --rad)")
-    i.add_argument("--matrix", nargs=16, type=float, metavar="M", help="the 4x4 pose, row-major")
-    i.add_argument("--near", nargs=6, type=float, metavar="Q", help="only the solution nearest these angles")
-    i.add_argument("--rad", action="store_true", help="angles in radians")
-    i.add_argument("--json", action="store_true", help="JSON output")
-    i.set_defaults(func=cmd_ik)
-
-    rb = sub.add_parser("robot", help="robot files")
-    rsub = rb.add_subparsers(dest="robot_command", required=True)
-    show = rsub.add_parser("show", parents=[common], help="the robot's parameters (SI in JSON, degrees in the table)")
-    g = show.add_mutually_exclusive_group()
-    g.add_argument("--json", action="store_true", help="JSON output (SI units)")
-    g.add_argument("--toml", action="store_true", help="print the robot file")
-    show.set_defaults(func=cmd_robot_show)
-
-    u = sub.add_parser("export-urdf", parents=[common], help="write the robot as URDF")
-    u.add_argument("-o", "--output", help="output file (default: stdout)")
-    u.set_defaults(func=cmd_export_urdf)
-
-    pl = sub.add_parser("plan", help="plan the time-jerk optimal trajectory of a task file")
-    pl.add_argument("task", help="task file (TOML)")
-    pl.add_argument("--out", default="out", help="output folder (default out/)")
-    pl.add_argument("--rate", type=float, default=100.0, help="CSV sample rate, Hz (default 100)")
-    pl.add_argument("--json", action="store_true", help="JSON summary")
-    pl.add_argument("--fig1-at", default="start", metavar="WHICH",
-                    help="configuration drawn in fig1.png: 'start' (default) or a via-point number")
-    pl.add_argument("--quiet", action="store_true", help="no progress display")
-    pl.set_defaults(func=cmd_plan)
-
-    rn = sub.add_parser("run", parents=[common], help="track a planned trajectory over the CAN bus (or simulated modules)")
-    rn.add_argument("trajectory", help="trajectory.json from `cubearm plan`")
-    rn.add_argument("--bus", default="sim", help="'sim' (simulated modules, virtual bus) or INTERFACE:CHANNEL, "
-                    "e.g. socketcan:can0, pcan:PCAN_USBBUS1, virtual:ch0")
-    rn.add_argument("--scheme", choices=("paper", "acc", "pipelined"), default="paper",
-                    help="commands per cycle: the paper's 3 round trips per module, 2 (ramp velocity set once), "
-                    "or 2 pipelined over all modules")
-    rn.add_argument("--period", type=float, default=0.0164, help="controller design period, s (default 16.4 ms)")
-    rn.add_argument("--settle", type=float, default=0.5, help="time after the trajectory's end, s")
-    rn.add_argument("--physics", choices=("powercube", "kinematic"), default="powercube",
-                    help="physics of the simulated modules (--bus sim): the rigid-body arm with module servos "
-                    "(default) or each module following its ramp exactly")
-    rn.add_argument("--log", help="CSV log of every frame sent and received")
-    rn.add_argument("--dry-run", action="store_true", help="send nothing; log what would be sent")
-    rn.set_defaults(func=cmd_run)
-
-    from .identify import add_arguments as identify_arguments, cmd_identify
-
-    idf = sub.add_parser("identify", help="identify Igap, KB, KM of the modules (paper V-A) by robust regression")
-    identify_arguments(idf)
-    idf.set_defaults(func=cmd_identify)
-
-    d = sub.add_parser("demo", parents=[common], help="the paper's arm and task end to end; report in --out")
-    d.add_argument("--out", default="out", help="output folder (default out/)")
-    d.add_argument("--quiet", action="store_true", help="no progress bar")
-    d.set_defaults(func=cmd_demo)
-
-    from .batch.cli import add_parser as batch_parser
-
-    batch_parser(sub)
+    for add in COMMANDS:
+        add(sub, common)
     return p
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
+def dispatch(func: Callable[[argparse.Namespace], int], args: argparse.Namespace) -> int:
+    """Runs one command; turns every way it can end into one line on stderr and an exit status
+    (see the module docstring). SIGTERM and SIGHUP end it as Ctrl-C does."""
+    from .can.signals import Terminated, halting_signals
+
     try:
-        return int(args.func(args))
+        with halting_signals():
+            return int(func(args))
+    except Terminated as e:
+        print(f"cubearm: {e} (every module was sent HALT)" if args.command in ("run", "identify") else f"cubearm: {e}",
+              file=sys.stderr)
+        return e.exit_status
+    except KeyboardInterrupt:
+        print("cubearm: interrupted", file=sys.stderr)
+        return 130
     except CubearmError as e:
         print(f"cubearm: error: {e}", file=sys.stderr)
         return 2
     except OSError as e:
         print(f"cubearm: error: {e}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print("cubearm: interrupted", file=sys.stderr)
-        return 130
+    except Exception as e:  # a bug: say so, without a wall of text unless asked
+        if os.environ.get("CUBEARM_DEBUG"):
+            traceback.print_exc()
+        print(f"cubearm: internal error ({type(e).__name__}: {e}); please report it "
+              "(CUBEARM_DEBUG=1 shows the traceback)", file=sys.stderr)
+        return EXIT_INTERNAL
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    return dispatch(args.func, args)
 
 
 if __name__ == "__main__":

@@ -48,6 +48,7 @@ from typing import Any, Callable, Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from . import _bounds
 from ._io import write_atomic
 from .can.driver import PowerCubeBus
 from .can.protocol import ShortState
@@ -355,6 +356,10 @@ def identify(
         SafetyError: a fault (every module halted first).
     """
     n = robot.dof
+    samples = _bounds.Count(2, 10_000).check(samples, "samples")
+    levels = _bounds.Count(2, 100).check(levels, "levels")
+    settle = _bounds.SETTLE_S.check(settle, "settle")
+    max_rel_se = _bounds.Range(0.0, 1.0, "", lo_open=True).check(max_rel_se, "max_rel_se")
     ids = list(module_ids) if module_ids is not None else (list(driver.modules) or list(range(1, n + 1)))
     guard = guard if guard is not None else SafetyGuard(driver, robot, ids)
     lrobot = load_robot if load_robot is not None else robot
@@ -392,7 +397,7 @@ def identify(
                 guard.move_ramp_extended(j, target, 0.4 * guard.v_max[j], 0.5 * guard.a_max[j], position=here)
                 sess.wait_still([j], 20.0)
                 ladder = current_ladder(robot, j, levels) if currents is None else np.asarray(currents[j], dtype=float)
-                x, v = measure_velocity_curve(driver, guard, j, ladder, settle=settle, samples=samples)
+                x, v = measure_velocity_curve(driver, guard, j, [float(c) for c in ladder], settle=settle, samples=samples)
                 w = np.abs(v) * gear[j]
                 keep = w > 1e-3 * max(1.0, float(np.max(w)) if w.size else 1.0)
                 x, w = x[keep], w[keep]
@@ -558,54 +563,73 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--ids", default=None, help="module id of each joint, comma separated (default: discovered, sorted)")
     p.add_argument("--phase", choices=("velocity", "torque", "both"), default="both", help="which phase(s) to run")
     p.add_argument("--norm", choices=("bisquare", "huber"), default="bisquare")
-    p.add_argument("--samples", type=int, default=10, help="reads per current level / pose")
+    p.add_argument("--samples", type=_bounds.Count(2, 10_000).arg("--samples"), default=10,
+                   help="reads per current level / pose, 2..10000")
     p.add_argument("--out", default=None, help="write the robot file with the identified values here (atomically)")
     p.add_argument("--fragment", default=None, help="write only the actuator section (igap/kb/km per joint) here")
     p.add_argument("--log", default=None, help="CSV frame log")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.add_argument("--yes", action="store_true", help="do not wait for Enter between the phases")
-    p.add_argument("--timeout", type=float, default=0.1, help="reply timeout, s")
+    p.add_argument("--timeout", type=_bounds.TIMEOUT_S.arg("--timeout"), default=0.1,
+                   help=f"reply timeout, s, in {_bounds.TIMEOUT_S}")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def parse_ids(text: str, dof: int) -> list[int]:
+    """``--ids 1,2,3,4,5,6``: one distinct module id in 1..31 per joint, or InputError."""
+    try:
+        ids = [int(x) for x in text.split(",")]
+    except ValueError:
+        raise InputError(f"--ids: expected {dof} comma-separated module ids (e.g. 1,2,3,4,5,6), got {text!r}") from None
+    if len(ids) != dof or len(set(ids)) != dof or not all(1 <= i <= 31 for i in ids):
+        raise InputError(f"--ids: expected {dof} distinct module ids in 1..31, got {ids}")
+    return ids
 
 
 def cmd_identify(args: argparse.Namespace) -> int:
     """Runs ``cubearm identify`` from parsed arguments; returns the exit status."""
     from .can.driver import open_bus
     from .can.log import FrameLog
+    from .cli import _same_file, read_text
     from .progress import Bar, bar
     from .robot import builtin_names, builtin_toml
 
     shown = Bar()
 
     robot = Robot.load(args.robot)
-    text = builtin_toml(args.robot) if args.robot in builtin_names() else open(args.robot, encoding="utf-8").read()
-    log = FrameLog(args.log, keep=False) if args.log else FrameLog(keep=False)
+    text = builtin_toml(args.robot) if args.robot in builtin_names() else read_text(args.robot, "robot file")
+    ids = parse_ids(args.ids, robot.dof) if args.ids else None
+    if args.log and args.robot not in builtin_names() and _same_file(args.log, args.robot):
+        raise InputError(f"--log {args.log}: that is the robot file; give the frame log another name")
     phases = ("velocity", "torque") if args.phase == "both" else (args.phase,)
     arm = None
     between: Callable[[], None] | None = None
-    if args.bus == "sim":
-        from .can.sim import SensorNoise, simulated_bus
+    log = FrameLog(args.log, keep=False) if args.log else FrameLog(keep=False)
+    driver: PowerCubeBus | None = None
+    try:
+        if args.bus == "sim":
+            from .can.physics import KinematicBackend
+            from .can.sim import SensorNoise, simulated_bus
 
-        driver, arm = simulated_bus(
-            robot,
-            noise=SensorNoise(velocity_std=0.002, velocity_rel=0.005, current_std=0.01, outlier_fraction=0.1),
-            driver_kwargs={"log": log, "timeout": args.timeout, "reset_wait": 0.05},
-        )
-        arm.backend.loaded = False  # type: ignore[attr-defined]
-
-        def between() -> None:
-            arm.backend.loaded = True  # type: ignore[union-attr, attr-defined]
-    else:
-        bus = open_bus(args.bus)
-        driver = PowerCubeBus(bus, log=log, timeout=args.timeout, own_bus=True)
-        if not args.yes and len(phases) == 2:
+            # modules on a bench in current mode first (the plant models position servos only)
+            bench = KinematicBackend(robot, loaded=False)
+            driver, arm = simulated_bus(
+                robot,
+                backend=bench,
+                noise=SensorNoise(velocity_std=0.002, velocity_rel=0.005, current_std=0.01, outlier_fraction=0.1),
+                driver_kwargs={"log": log, "timeout": args.timeout, "reset_wait": 0.05},
+            )
 
             def between() -> None:
-                with shown.paused():  # the prompt must not be drawn over
-                    input("Phase 1 done. Mount the modules in the arm (loaded), then press Enter: ")
+                bench.loaded = True
+        else:
+            driver = PowerCubeBus(open_bus(args.bus), log=log, timeout=args.timeout, own_bus=True)
+            if not args.yes and len(phases) == 2:
 
-    try:
-        ids = [int(x) for x in args.ids.split(",")] if args.ids else None
+                def between() -> None:
+                    with shown.paused():  # the prompt must not be drawn over
+                        input("Phase 1 done. Mount the modules in the arm (loaded), then press Enter: ")
+
         if ids is None and args.bus != "sim":
             found = driver.discover()
             if len(found) != robot.dof:
@@ -616,8 +640,10 @@ def cmd_identify(args: argparse.Namespace) -> int:
 
             result = identify(driver, robot, ids, phases=phases, norm=args.norm, samples=args.samples,
                               between_phases=between, progress=progress)
-    finally:
-        driver.close()
+    finally:  # after the halt (identify halts every module on any failure)
+        if driver is not None:
+            driver.close()
+        log.close()
         if arm is not None:
             arm.close()
     if args.out:

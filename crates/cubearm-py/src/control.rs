@@ -1,5 +1,6 @@
 //! Tracking control: gain design and closed-loop runs over the simulated plants.
 
+use crate::arrays::{joint_rows, output, same_rows};
 use crate::errors::{guard, input, to_py};
 use crate::model::PyRobot;
 use crate::spline::PySpline;
@@ -8,7 +9,7 @@ use cubearm::plant::{
     module_current, BusTiming, IdealPlant, Plant, PowerCubeConfig, PowerCubePlant,
 };
 use cubearm::DOF;
-use numpy::{PyArray1, PyArray2};
+use numpy::{PyArray1, PyArray2, PyArrayDyn, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -129,8 +130,59 @@ fn simulate<'py>(
     })
 }
 
+/// Each module's motor current (A) by the paper's model (`igap + kb G |qd| + km |tau| / G`) at
+/// joint velocities `qd` (rad/s) and joint torques `tau` (N m), each (6,) or (n, 6): the one
+/// formula, used by the simulated CAN modules and the pre-motion check. `igap` (A), `kb`
+/// (s A / rad) and `km` (A / N m), motor side, (6,) each, replace the robot file's values.
+#[pyfunction]
+#[pyo3(signature = (robot, qd, tau, igap = None, kb = None, km = None))]
+fn motor_currents<'py>(
+    py: Python<'py>,
+    robot: &PyRobot,
+    qd: PyReadonlyArrayDyn<'py, f64>,
+    tau: PyReadonlyArrayDyn<'py, f64>,
+    igap: Option<[f64; DOF]>,
+    kb: Option<[f64; DOF]>,
+    km: Option<[f64; DOF]>,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    guard(py, || {
+        let (v, bv) = joint_rows(py, "qd", &qd)?;
+        let (t, bt) = joint_rows(py, "tau", &tau)?;
+        same_rows(py, &["qd", "tau"], &[(v.len(), bv), (t.len(), bt)])?;
+        let mut act: Vec<_> = robot.inner.joints.iter().map(|j| j.actuator.clone()).collect();
+        for (name, values) in [("igap", igap), ("kb", kb), ("km", km)] {
+            let Some(values) = values else { continue };
+            for (j, &x) in values.iter().enumerate() {
+                if !(x.is_finite() && x >= 0.0) {
+                    return Err(input(
+                        py,
+                        format!("{name}[{j}] must be finite and >= 0, got {x}"),
+                    ));
+                }
+                let a = &mut act[j];
+                *match name {
+                    "igap" => &mut a.igap,
+                    "kb" => &mut a.kb,
+                    _ => &mut a.km,
+                } = x;
+            }
+        }
+        let n = v.len();
+        let out: Vec<f64> = v
+            .iter()
+            .zip(&t)
+            .flat_map(|(vr, tr)| {
+                let act = &act;
+                (0..DOF).map(move |j| module_current(&act[j], vr[j], tr[j]))
+            })
+            .collect();
+        Ok(output(py, out, n, &[DOF], bv))
+    })
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(design_gains, m)?)?;
+    m.add_function(wrap_pyfunction!(motor_currents, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_class::<PyPowerCubeArm>()?;
     Ok(())
@@ -138,7 +190,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
 
 /// The simulated PowerCube arm driven module by module with extended ramp commands (the
 /// physics behind the simulated CAN modules).
-#[pyclass(name = "PowerCubeArm", module = "cubearm._native", unsendable)]
+#[pyclass(name = "PowerCubeArm", module = "cubearm._native")]
 pub struct PyPowerCubeArm {
     plant: PowerCubePlant,
 }
@@ -205,6 +257,15 @@ impl PyPowerCubeArm {
             let r = self.plant.robot();
             let i = std::array::from_fn(|j| module_current(&r.joints[j].actuator, qd[j], tau[j]));
             Ok((q, qd, i))
+        })
+    }
+
+    /// The set-points of the modules' ramp generators: (positions rad, velocities rad/s). A
+    /// module's MOTION and RAMP_END state bits follow its set-point, not the servo's residual.
+    fn set_points(&self, py: Python<'_>) -> PyResult<([f64; DOF], [f64; DOF])> {
+        guard(py, || {
+            let sp = self.plant.set_points();
+            Ok((sp.map(|(p, _)| p), sp.map(|(_, v)| v)))
         })
     }
 

@@ -15,13 +15,18 @@ True
 from . import protocol
 from .clock import RealClock, SimClock
 from .driver import ModuleInfo, PowerCubeBus, Reply, open_bus
-from .errors import CanError, ModuleError, SafetyError
+from .errors import CanError, ModuleError, SafetyError, TrajectoryRefused
 from .log import FrameLog, FrameRecord, read_csv
-from .loop import SCHEMES, ModuleCycleStats, RunResult, discrete_gains, run_on_bus
+from .loop import SCHEMES, STATE_POLLS, ModuleCycleStats, RunResult, discrete_gains, run_on_bus
 from .physics import KinematicBackend, ModuleCommand, PhysicsBackend
 from .protocol import Cmd, Config, Frame, Motion, Param, ReplyMatch, ShortState, State
 from .safety import SafetyGuard
+from .plant_backend import PowerCubeBackend
+from .signals import Terminated, halting_signals
 from .sim import Fault, SensorNoise, SimulatedArm, simulated_bus
+from .supervision import Tolerances
+from .validate import MotionCheck, validate_for_motion
+from .approach import go_to_start  # noqa: E402  (needs run_on_bus)
 
 __all__ = [
     "protocol",
@@ -34,6 +39,7 @@ __all__ = [
     "CanError",
     "ModuleError",
     "SafetyError",
+    "TrajectoryRefused",
     "FrameLog",
     "FrameRecord",
     "read_csv",
@@ -42,6 +48,14 @@ __all__ = [
     "ModuleCycleStats",
     "discrete_gains",
     "SCHEMES",
+    "STATE_POLLS",
+    "Tolerances",
+    "MotionCheck",
+    "validate_for_motion",
+    "go_to_start",
+    "Terminated",
+    "halting_signals",
+    "PowerCubeBackend",
     "KinematicBackend",
     "ModuleCommand",
     "PhysicsBackend",

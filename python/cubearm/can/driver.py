@@ -392,6 +392,18 @@ class PowerCubeBus:
         """ACT_STATE as :class:`State` flags."""
         return State(self.get_param(module, Param.ACT_STATE))
 
+    def read_states(self, modules: Sequence[int]) -> list[State]:
+        """ACT_STATE of several modules at once (pipelined, :meth:`transact_many`)."""
+        rs = self.transact_many([P.get_param(m, Param.ACT_STATE) for m in modules])
+        out = []
+        for m, r in zip(modules, rs):
+            assert r is not None  # strict: a missing reply raised
+            try:
+                out.append(State(P.decode_param(Param.ACT_STATE, r.data)))
+            except ValueError as e:
+                raise ModuleError(m, f"bad reply to GET ACT_STATE: {e}") from None
+        return out
+
     def read_pos_state(self, module: int) -> ExtReply:
         """ACT_FPOSSTATEDIO: position, short state and dio in one round trip."""
         v = self.get_param(module, Param.ACT_FPOSSTATEDIO)

@@ -74,4 +74,24 @@ class SafetyError(CubearmError):
         )
 
 
-__all__ = ["CanError", "ModuleError", "SafetyError"]
+class TrajectoryRefused(CubearmError):
+    """A trajectory (or a start state) that must not move the arm: refused before the first
+    motion command.
+
+    Attributes:
+        limit: what it breaks: ``"velocity"``, ``"acceleration"``, ``"jerk"``, ``"position"``,
+            ``"torque"``, ``"module current"``, ``"current"``, ``"interval"``, ``"via-point"``,
+            ``"collision"``, ``"robot"`` or ``"start"``.
+        joint: the joint at fault (1-based), or None.
+        t: the time of the worst violation, s, or None.
+        value, bound: the offending value and its bound in SI units (None where not a number).
+    """
+
+    limit: str = ""
+    joint: int | None = None
+    t: float | None = None
+    value: float | None = None
+    bound: float | None = None
+
+
+__all__ = ["CanError", "ModuleError", "SafetyError", "TrajectoryRefused"]

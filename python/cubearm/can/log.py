@@ -8,6 +8,11 @@ sent``, ``stale``, ``error frame``, ``send failed: ...``).
 The file is flushed after every frame (``flush="frame"``, the default) or at every
 :meth:`FrameLog.end_cycle` (``flush="cycle"``), and always when the log is closed or a run
 stops on a fault, so the file holds every frame up to the fault.
+
+Writing the file never raises: a failed write (a full disk, a removed USB stick) must not stop
+the HALT of the next module. The first failure is kept in :attr:`FrameLog.error`, the file is
+given up (the records in memory go on), and the control loop stops the run on it after the
+halt, naming the error.
 """
 
 from __future__ import annotations
@@ -19,6 +24,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterator
 
+from ..errors import InputError
 from .protocol import Frame, describe
 
 
@@ -51,7 +57,7 @@ class FrameLog:
         describe_frames: bool = True,
     ) -> None:
         if flush not in ("frame", "cycle", "close"):
-            raise ValueError(f"flush must be 'frame', 'cycle' or 'close', got {flush!r}")
+            raise InputError(f"flush must be 'frame', 'cycle' or 'close', got {flush!r}")
         self.path = Path(path) if path is not None else None
         self.flush_mode = flush
         self.keep = keep
@@ -59,6 +65,8 @@ class FrameLog:
         self.records: list[FrameRecord] = []
         self.count = {"tx": 0, "rx": 0}
         self._t0: int | None = None
+        self.error: OSError | None = None
+        """The first failed write of the file (then no more are tried), or None."""
         self._file: io.TextIOWrapper | None = None
         self._csv: csv.writer | None = None  # type: ignore[valid-type]
         if self.path is not None:
@@ -75,20 +83,27 @@ class FrameLog:
         if self.keep:
             self.records.append(FrameRecord(t_ns, direction, frame.can_id, frame.data, note))
         if self._csv is not None and self._file is not None:
-            self._csv.writerow(
-                (
-                    t_ns,
-                    f"{(t_ns - self._t0) * 1e-9:.9f}",
-                    direction,
-                    f"0x{frame.can_id:03X}",
-                    frame.dlc,
-                    frame.data.hex(" "),
-                    describe(frame) if self.describe_frames else "",
-                    note,
-                )
+            try:
+                self._write(t_ns, direction, frame, note)
+            except OSError as e:
+                self._give_up(e)
+
+    def _write(self, t_ns: int, direction: str, frame: Frame, note: str) -> None:
+        assert self._csv is not None and self._file is not None and self._t0 is not None
+        self._csv.writerow(
+            (
+                t_ns,
+                f"{(t_ns - self._t0) * 1e-9:.9f}",
+                direction,
+                f"0x{frame.can_id:03X}",
+                frame.dlc,
+                frame.data.hex(" "),
+                describe(frame) if self.describe_frames else "",
+                note,
             )
-            if self.flush_mode == "frame":
-                self._file.flush()
+        )
+        if self.flush_mode == "frame":
+            self._file.flush()
 
     def tx(self, t_ns: int, frame: Frame, note: str = "") -> None:
         self.record(t_ns, "tx", frame, note)
@@ -101,14 +116,31 @@ class FrameLog:
         if self.flush_mode == "cycle":
             self.flush()
 
+    def _give_up(self, e: OSError) -> None:
+        """Keeps the first write error and stops writing the file (closing it quietly)."""
+        if self.error is None:
+            self.error = e
+        f, self._file, self._csv = self._file, None, None
+        if f is not None:
+            try:
+                f.close()
+            except OSError:
+                pass
+
     def flush(self) -> None:
         if self._file is not None and not self._file.closed:
-            self._file.flush()
+            try:
+                self._file.flush()
+            except OSError as e:
+                self._give_up(e)
 
     def close(self) -> None:
         if self._file is not None and not self._file.closed:
-            self._file.flush()
-            self._file.close()
+            try:
+                self._file.flush()
+                self._file.close()
+            except OSError as e:
+                self._give_up(e)
 
     def __enter__(self) -> "FrameLog":
         return self

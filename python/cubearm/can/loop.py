@@ -23,6 +23,20 @@ Schemes (``scheme=``), all with the watchdog refreshed by one broadcast per cycl
 
 The gains are a discrete design for one sampling period: with a faster scheme recompute them
 (:func:`discrete_gains`) for its measured cycle.
+
+Supervision (``state_poll``, ``tolerances``): by default every module's state word is read every
+cycle (one more round trip per module: the short state byte of the extended replies has no HALTED
+bit, so a module halted by an emergency-stop input is seen within one cycle only this way), every
+reading is checked against the path and jump tolerances, the start position against the start
+tolerance before the first motion command, and the final position against the goal tolerance
+(:mod:`cubearm.can.supervision`). With ``scheme="acc"`` that is 18 round trips per cycle, the
+paper's 16.4 ms, with every module's full state each cycle; ``state_poll="off"`` gives the schemes'
+own counts above.
+
+A :class:`cubearm.Trajectory` as the reference is checked against the robot before anything
+moves (:func:`cubearm.can.validate.validate_for_motion`: every limit at 1 kHz, intervals,
+via-points, collisions with ``env``); a plain callable reference is checked sample by sample
+(positions, velocities and accelerations within the robot's limits) as the run goes.
 """
 
 from __future__ import annotations
@@ -34,27 +48,37 @@ from typing import Any, Callable, Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .. import _bounds
+from ..control import design_gains
+from ..errors import InputError
+from ..trajectory import Trajectory
 from ..robot import Robot
 from .driver import PowerCubeBus
-from .errors import SafetyError
+from .errors import SafetyError, TrajectoryRefused
 from .protocol import ShortState
 from .safety import SafetyGuard
+from .signals import halting_signals
+from .supervision import Tolerances
+from .validate import SUPPLY_LIMIT, MotionCheck, validate_for_motion
 
 Array = NDArray[np.float64]
 Reference = Callable[[float], Sequence[ArrayLike]]
 
 SCHEMES = {"paper": 3, "acc": 2, "pipelined": 2}
-"""Round trips per module and cycle of each scheme."""
+"""Round trips per module and cycle of each scheme (without state polls)."""
+
+STATE_POLLS = ("all", "round-robin", "off")
+"""``state_poll`` values: every module every cycle, one module per cycle, never."""
+
+#: Slack of the per-sample reference check of a callable reference, relative.
+_REF_TOL = 1e-6
 
 
 def discrete_gains(T: float, poles: Sequence[float] = (-8.0, -10.0)) -> tuple[float, float]:
-    """The paper's discrete pole placement for the double integrator (ZOH, sampling ``T`` s):
-    continuous poles mapped by ``z = exp(s T)``; returns ``(kd1, kd2)``.
+    """The paper's discrete pole placement for the double integrator (ZOH, sampling ``T`` s),
+    the core's design (:func:`cubearm.control.design_gains`); returns ``(kd1, kd2)``.
     ``discrete_gains(0.0164)`` gives the paper's ``(69.149, 16.153)``."""
-    p1, p2 = (math.exp(s * T) for s in poles)
-    kd1 = (1.0 - p1) * (1.0 - p2) / (T * T)
-    kd2 = (3.0 - p1 - p2 - p1 * p2) / (2.0 * T)
-    return kd1, kd2
+    return design_gains(T, poles).kd
 
 
 @dataclass
@@ -110,6 +134,7 @@ class RunResult:
     stop_reason: str
     frames_tx: int = 0
     frames_rx: int = 0
+    state_poll: str = "off"
     extra: dict[str, Any] = field(default_factory=dict)
 
     @property
@@ -118,7 +143,8 @@ class RunResult:
 
     @property
     def round_trips_per_cycle(self) -> int:
-        return SCHEMES[self.scheme] * len(self.module_ids)
+        n = len(self.module_ids)
+        return SCHEMES[self.scheme] * n + {"all": n, "round-robin": 1, "off": 0}[self.state_poll]
 
     @property
     def error(self) -> Array:
@@ -159,14 +185,19 @@ class RunResult:
 
 
 def _gains(gains: Any) -> tuple[Array, Array]:
-    g = np.asarray(gains, dtype=float)
+    try:
+        g = np.asarray(gains, dtype=float)
+    except (TypeError, ValueError) as e:
+        raise InputError(f"gains: expected numbers (kd1, kd2), got {gains!r} ({e})") from None
+    if not np.all(np.isfinite(g)):
+        raise InputError(f"gains must be finite, got {g.tolist()}")
     if g.shape == (2,):
         return np.full(6, g[0]), np.full(6, g[1])
     if g.shape == (6, 2):
         return g[:, 0].copy(), g[:, 1].copy()
     if g.shape == (2, 6):
         return g[0].copy(), g[1].copy()
-    raise ValueError(f"gains: expected (kd1, kd2), (6, 2) or (2, 6), got shape {g.shape}")
+    raise InputError(f"gains: expected (kd1, kd2), (6, 2) or (2, 6), got shape {g.shape}")
 
 
 def _ref(reference: Reference, t: float) -> tuple[Array, Array, Array]:
@@ -174,19 +205,30 @@ def _ref(reference: Reference, t: float) -> tuple[Array, Array, Array]:
     return np.asarray(r[0], dtype=float), np.asarray(r[1], dtype=float), np.asarray(r[2], dtype=float)
 
 
+def _checked(check: MotionCheck | None, traj: Trajectory, robot: Robot) -> bool:
+    """Whether ``check`` is a pre-motion check of this trajectory on this robot."""
+    return (check is not None and check.robot is robot
+            and np.array_equal(check.trajectory.h, traj.h) and np.array_equal(check.trajectory.via_points, traj.via_points))
+
+
 def run_on_bus(
     driver: PowerCubeBus,
     robot: Robot,
-    reference: Reference,
+    reference: "Trajectory | Reference",
     gains: Any,
-    t_end: float,
+    t_end: float | None = None,
     *,
     module_ids: Sequence[int] | None = None,
     scheme: str = "paper",
     guard: SafetyGuard | None = None,
     predict: bool = True,
     velocity_filter: float = 1.0,
-    state_poll_every: int = 0,
+    state_poll: str = "all",
+    tolerances: Tolerances | None = None,
+    env: Any = None,
+    margin: float = 0.005,
+    current_limit: float | None = SUPPLY_LIMIT,
+    validated: MotionCheck | None = None,
     period: float | None = None,
     request_timeout: float | None = 0.02,
     watchdog: bool = True,
@@ -198,10 +240,13 @@ def run_on_bus(
 
     Args:
         driver: the bus driver (modules reset and homed as needed).
-        robot: joint limits and module maxima.
-        reference: ``t -> (q, qd, qdd)`` arrays (6,) (more items are ignored, so
-            ``Trajectory.sample`` fits); ``t`` in s since the loop started.
+        robot: the robot that moves: joint limits, module maxima, collision boxes.
+        reference: a :class:`cubearm.Trajectory` (checked against ``robot`` before any motion,
+            see :func:`~cubearm.can.validate.validate_for_motion`), or ``t -> (q, qd, qdd)``
+            arrays (6,) (more items are ignored), checked sample by sample against the robot's
+            position, velocity and acceleration limits; ``t`` in s since the loop started.
         gains: ``(kd1, kd2)`` (paper: ``(69.149, 16.153)`` for 16.4 ms), or per joint (6, 2).
+        t_end: s; default (a trajectory only) its duration plus 0.5 s.
         module_ids: module id of each joint (default ``driver.modules`` or 1..6).
         scheme: ``"paper"`` (3 round trips per module), ``"acc"`` (2) or ``"pipelined"`` (2,
             all modules at once); see the module docstring.
@@ -210,10 +255,16 @@ def run_on_bus(
             acceleration) to the time the command is computed, and evaluate the reference
             there; False uses the measurement as it is and the reference at its time stamp.
         velocity_filter: weight of the new finite difference in the velocity estimate
-            (1: none; 0.5: first-order low pass).
-        state_poll_every: read one module's ACT_STATE every this many cycles, round robin, to
-            catch HALTED / POWERFAULT (the short state byte has no such bits); 0: never (the
-            paper's 18 round trips).
+            (1: none; 0.5: first-order low pass), in (0, 1].
+        state_poll: ``"all"`` (default: every module's ACT_STATE every cycle, so a module that
+            HALTED by itself is seen within one cycle), ``"round-robin"`` (one module per cycle)
+            or ``"off"`` (the schemes' own round trips only).
+        tolerances: start, path, goal and jump tolerances (default
+            :meth:`Tolerances.for_robot`; see :mod:`cubearm.can.supervision`).
+        env, margin: environment boxes and the collision margin (m) of the trajectory check.
+        current_limit: total current limit of the trajectory check, A (None: per module only).
+        validated: the :class:`~cubearm.can.validate.MotionCheck` of this trajectory on this
+            robot, if the caller ran the check already (it is not repeated).
         period: pace the loop to this period, s (None: as fast as the bus goes; a dry run
             defaults to 16.4 ms).
         request_timeout: reply timeout of every request during the loop, s (default 20 ms,
@@ -223,31 +274,60 @@ def run_on_bus(
         watchdog: enable every module's watchdog at the start, refresh it every cycle, disable
             it after the finish.
         finish: ``"hold"`` (ramp every module to the reference's final position with its
-            maximum acceleration, wait until it stands, up to ``finish_timeout``, then disable
-            the watchdog), ``"halt"`` (HALT all) or ``"none"`` (leave the modules moving with
-            the watchdog on: the caller takes over and must keep refreshing it).
+            maximum acceleration, wait until it stands, up to ``finish_timeout``, check the goal
+            tolerance, then disable the watchdog), ``"halt"`` (HALT all) or ``"none"`` (leave the
+            modules moving with the watchdog on: the caller takes over and must keep refreshing
+            it).
         on_cycle: called after every cycle with (cycle index, time).
 
     Returns:
         :class:`RunResult`. On a fault every module is halted and :class:`SafetyError` raised;
-        its ``result`` attribute holds the run up to the fault. Ctrl-C halts every module and
-        re-raises KeyboardInterrupt.
+        its ``result`` attribute holds the run up to the fault. A trajectory or start position
+        that must not move the arm raises :class:`~cubearm.can.errors.TrajectoryRefused` (after a
+        HALT to every module) before any motion command. Ctrl-C, SIGTERM and SIGHUP halt every
+        module and raise KeyboardInterrupt (:class:`~cubearm.can.signals.Terminated` for the
+        signals).
+
+    Raises:
+        InputError: bad arguments (before anything is sent).
     """
     if scheme not in SCHEMES:
-        raise ValueError(f"scheme must be one of {', '.join(SCHEMES)}, got {scheme!r}")
+        raise InputError(f"scheme must be one of {', '.join(SCHEMES)}, got {scheme!r}")
     if finish not in ("hold", "halt", "none"):
-        raise ValueError(f"finish must be 'hold', 'halt' or 'none', got {finish!r}")
+        raise InputError(f"finish must be 'hold', 'halt' or 'none', got {finish!r}")
+    if state_poll not in STATE_POLLS:
+        raise InputError(f"state_poll must be one of {', '.join(STATE_POLLS)}, got {state_poll!r}")
     n = robot.dof
+    traj = reference if isinstance(reference, Trajectory) else None
+    if t_end is None:
+        if traj is None:
+            raise InputError("t_end: give the run's length (s) for a callable reference")
+        t_end = traj.duration + 0.5
+    t_end = _bounds.DURATION_S.check(t_end, "t_end")
+    finish_timeout = _bounds.TIMEOUT_S.check(finish_timeout, "finish_timeout")
+    if request_timeout is not None:
+        request_timeout = _bounds.TIMEOUT_S.check(request_timeout, "request_timeout")
+    if period is not None:
+        period = _bounds.PERIOD_S.check(period, "period")
+    alpha = _bounds.FRACTION.check(velocity_filter, "velocity_filter")
+    tol = tolerances if tolerances is not None else Tolerances.for_robot(robot)
+    if tol.path.shape != (n,):
+        raise InputError(f"tolerances: expected {n} joints, got {tol.path.shape[0]}")
     ids = list(module_ids) if module_ids is not None else (list(driver.modules) or list(range(1, n + 1)))
     guard = guard if guard is not None else SafetyGuard(driver, robot, ids)
     kd1, kd2 = _gains(gains)
     clock = driver.clock
     vmax = robot.actuator("max_velocity")
     amax = robot.actuator("max_acceleration")
+    q_lo, q_hi = robot.q_min, robot.q_max
     dry = driver.dry_run
     if dry and period is None:
         period = 0.0164
-    alpha = float(velocity_filter)
+    if traj is not None:
+        ref_fn: Reference = lambda t: traj.sample(t)[:3]  # noqa: E731
+        check_ref = False
+    else:
+        ref_fn, check_ref = reference, True
 
     rec: dict[str, list[Any]] = {k: [] for k in ("t_cycle", "t_cmd", "t_meas", "q", "qd", "q_ref", "qd_ref", "u", "acc", "target", "state")}
     q_m = np.zeros(n)  # last measured positions
@@ -261,6 +341,17 @@ def run_on_bus(
     def secs(t_ns: int | float) -> float:
         return (t_ns - t0) * 1e-9
 
+    def reference_at(j: int, t: float) -> tuple[Array, Array, Array]:
+        r = _ref(ref_fn, t)
+        if check_ref:
+            qr, qdr, qddr = float(r[0][j]), float(r[1][j]), float(r[2][j])
+            if not (q_lo[j] <= qr <= q_hi[j]) or abs(qdr) > vmax[j] * (1 + _REF_TOL) or abs(qddr) > amax[j] * (1 + _REF_TOL):
+                raise guard.trip(
+                    f"joint {j + 1}: the reference at t = {t:.4f} s (q {math.degrees(qr):.3f} deg, qd {qdr:.4g} rad/s, "
+                    f"qdd {qddr:.4g} rad/s^2) leaves the robot's limits (q in [{math.degrees(q_lo[j]):.1f}, "
+                    f"{math.degrees(q_hi[j]):.1f}] deg, |qd| <= {vmax[j]:.4g}, |qdd| <= {amax[j]:.4g})", module=ids[j])
+        return r
+
     def command(j: int, t_c: int) -> tuple[float, float, float]:
         """(u, target, acc) of joint j for a command computed at time t_c (ns)."""
         if predict:
@@ -268,11 +359,11 @@ def run_on_bus(
             a = a_eff(j)
             qh = q_m[j] + qd_e[j] * dt + 0.5 * a * dt * dt
             qdh = max(-vmax[j], min(vmax[j], qd_e[j] + a * dt))
-            qr, qdr, qddr = _ref(reference, secs(t_c))
+            qr, qdr, qddr = reference_at(j, secs(t_c))
         else:
             qh, qdh = q_m[j], qd_e[j]
-            qr, qdr, _ = _ref(reference, secs(t_m[j]))
-            qddr = _ref(reference, secs(t_c))[2]
+            qr, qdr, _ = reference_at(j, secs(t_m[j]))
+            qddr = reference_at(j, secs(t_c))[2]
         u = -kd1[j] * (qh - qr[j]) - kd2[j] * (qdh - qdr[j]) + qddr[j]
         if not math.isfinite(u):
             raise guard.trip(f"joint {j + 1}: controller output {float(u)} is not finite", module=ids[j])
@@ -291,6 +382,11 @@ def run_on_bus(
 
     def measured(j: int, pos: float, t_r: int, u: float) -> None:
         dt = (t_r - t_m[j]) * 1e-9
+        reach = vmax[j] * max(dt, 0.0) + tol.jump[j]
+        if abs(pos - q_m[j]) > reach:
+            raise guard.trip(
+                f"module {ids[j]} (joint {j + 1}): its reported position jumped by {pos - q_m[j]:+.4f} rad in "
+                f"{1e3 * dt:.1f} ms (at most {reach:.4f} rad at its maximum velocity {vmax[j]:.3g} rad/s)", module=ids[j])
         if dt > 0:
             raw = (pos - q_m[j]) / dt
             a = a_eff(j)
@@ -302,17 +398,35 @@ def run_on_bus(
         t_m[j] = t_r
         u_prev[j] = u
 
+    def poll_state(j: int) -> None:
+        guard.check_state(j, driver.read_state(ids[j]))
+
     k = 0
     saved_timeout = driver.timeout
     try:
-        with guard.guarded():
-            # start: positions, watchdog, fixed ramp velocity
+        with halting_signals(), guard.guarded():
+            # a refusal here (or at the start) raises inside guarded(): HALT to every module first
+            if traj is not None and not _checked(validated, traj, robot):
+                validate_for_motion(traj, robot, env, margin=margin, current_limit=current_limit)
+            # start: state, positions, the start tolerance, watchdog, fixed ramp velocity
+            q_start = _ref(ref_fn, 0.0)[0]
             for j, m in enumerate(ids):
                 if dry:
-                    driver.dry_positions[m] = float(_ref(reference, 0.0)[0][j])
+                    driver.dry_positions[m] = float(q_start[j])
                 q_m[j] = driver.read_position(m)
                 t_m[j] = driver.last_reply.t_recv_ns if driver.last_reply is not None else clock.now_ns()
                 guard.check_position(j, q_m[j])
+                if state_poll != "off":
+                    poll_state(j)
+            off = q_m - q_start
+            far = np.flatnonzero(np.abs(off) > tol.start)
+            if len(far):
+                j = int(far[np.argmax(np.abs(off[far]) / tol.start[far])])
+                raise TrajectoryRefused(
+                    f"refused before any motion: joint {j + 1} (module {ids[j]}) is at {math.degrees(q_m[j]):.3f} deg, "
+                    f"{math.degrees(off[j]):+.3f} deg from the trajectory's start (start tolerance "
+                    f"{math.degrees(tol.start[j]):.3f} deg); move it there first (cubearm run --go-to-start)",
+                    limit="start", joint=j + 1, t=0.0, value=float(q_m[j]), bound=float(q_start[j]))
             if watchdog:
                 for m in ids:
                     driver.enable_watchdog(m)
@@ -344,6 +458,9 @@ def run_on_bus(
                         row_u[j], row_tgt[j], row_acc[j] = cmds[j]
                         row_state[j] = int(st)
                         measured(j, pos, r.t_recv_ns, cmds[j][0])
+                    if state_poll == "all":
+                        for j, s_ in enumerate(driver.read_states(ids)):
+                            guard.check_state(j, s_)
                 else:
                     for j in range(n):
                         u, target, acc = command(j, clock.now_ns())
@@ -358,9 +475,10 @@ def run_on_bus(
                         row_u[j], row_tgt[j], row_acc[j] = u, target, acc
                         row_state[j] = int(st)
                         measured(j, pos, r.t_recv_ns, u)
-                if state_poll_every and k % state_poll_every == 0:
-                    j = (k // state_poll_every) % n
-                    guard.check_state(j, driver.read_state(ids[j]))
+                        if state_poll == "all":
+                            poll_state(j)
+                if state_poll == "round-robin":
+                    poll_state(k % n)
                 rec["t_cycle"].append(secs(t_c0))
                 rec["t_cmd"].append(row_cmd)
                 tm = np.array([secs(x) for x in t_m])
@@ -369,7 +487,7 @@ def run_on_bus(
                 rec["qd"].append(qd_e.copy())
                 qr_rows, qdr_rows = np.zeros(n), np.zeros(n)
                 for j, t in enumerate(tm):
-                    r = _ref(reference, float(t))
+                    r = _ref(ref_fn, float(t))
                     qr_rows[j], qdr_rows[j] = r[0][j], r[1][j]
                 rec["q_ref"].append(qr_rows)
                 rec["qd_ref"].append(qdr_rows)
@@ -377,6 +495,15 @@ def run_on_bus(
                 rec["acc"].append(row_acc)
                 rec["target"].append(row_tgt)
                 rec["state"].append(row_state)
+                err = q_m - qr_rows
+                bad = np.flatnonzero(np.abs(err) > tol.path)
+                if len(bad):
+                    j = int(bad[np.argmax(np.abs(err[bad]) / tol.path[bad])])
+                    raise guard.trip(
+                        f"joint {j + 1} (module {ids[j]}): tracking error {err[j]:+.4f} rad ({math.degrees(err[j]):+.2f} deg) "
+                        f"at t = {tm[j]:.4f} s exceeds the path tolerance {tol.path[j]:.4f} rad", module=ids[j])
+                if driver.log.error is not None:
+                    raise guard.trip(f"the frame log failed: {driver.log.error}")
                 driver.log.end_cycle()
                 k += 1
                 if on_cycle is not None:
@@ -385,19 +512,21 @@ def run_on_bus(
                     wait = secs(t0 + int(round(k * period * 1e9))) - secs(clock.now_ns())
                     if wait > 0:
                         clock.sleep(wait)
-            completed = True
             driver.timeout = saved_timeout
-            _finish(driver, guard, robot, reference, t_end, finish, finish_timeout, watchdog, ids, amax)
+            _finish(driver, guard, robot, ref_fn, t_end, finish, finish_timeout, watchdog, ids, amax, tol)
+            if driver.log.error is not None:
+                raise guard.trip(f"the frame log failed: {driver.log.error}")
+            completed = True
     except SafetyError as e:
         stop_reason = e.message
-        e.result = _result(rec, scheme, ids, (kd1, kd2), driver, False, stop_reason)  # type: ignore[attr-defined]
+        e.result = _result(rec, scheme, ids, (kd1, kd2), driver, False, stop_reason, state_poll)  # type: ignore[attr-defined]
         raise
     except KeyboardInterrupt:
         driver.log.flush()
         raise
     finally:
         driver.timeout = saved_timeout
-    return _result(rec, scheme, ids, (kd1, kd2), driver, completed, stop_reason)
+    return _result(rec, scheme, ids, (kd1, kd2), driver, completed, stop_reason, state_poll)
 
 
 def _finish(
@@ -411,6 +540,7 @@ def _finish(
     watchdog: bool,
     ids: list[int],
     amax: Array,
+    tol: Tolerances,
 ) -> None:
     if finish == "none":
         return
@@ -425,18 +555,30 @@ def _finish(
                 driver.refresh_watchdog()
             guard.move_ramp_extended(j, qf[j], vmax[j], amax[j])
         t_stop = driver.clock.now_ns() + int(timeout * 1e9)
+        final = np.array(qf, dtype=float)
         while moving and driver.clock.now_ns() < t_stop and not driver.dry_run:
             if watchdog:
                 driver.refresh_watchdog()
             for j in list(moving):
                 e = driver.read_pos_state(ids[j])
                 guard.check_reply(j, e.position, e.state)
+                final[j] = e.position
                 if not e.state & ShortState.MOTION:
                     moving.discard(j)
             if moving:
                 driver.clock.sleep(0.01)
-        if moving:
-            guard.halt_all()
+        if moving and not driver.dry_run:
+            raise guard.trip(f"joint(s) {', '.join(str(j + 1) for j in sorted(moving))} did not come to rest within "
+                             f"the finish timeout {timeout:g} s")
+        if not driver.dry_run:
+            for j, m in enumerate(ids):
+                guard.check_state(j, driver.read_state(m))
+            miss = final - qf
+            bad = np.flatnonzero(np.abs(miss) > tol.goal)
+            if len(bad):
+                j = int(bad[np.argmax(np.abs(miss[bad]) / tol.goal[bad])])
+                raise guard.trip(f"joint {j + 1} (module {ids[j]}) stopped {miss[j]:+.4f} rad ({math.degrees(miss[j]):+.3f} deg) "
+                                 f"from the final position, beyond the goal tolerance {tol.goal[j]:.4f} rad", module=ids[j])
     if watchdog:
         for m in ids:
             driver.enable_watchdog(m, False)
@@ -450,6 +592,7 @@ def _result(
     driver: PowerCubeBus,
     completed: bool,
     reason: str,
+    state_poll: str = "off",
 ) -> RunResult:
     n = len(ids)
 
@@ -494,7 +637,8 @@ def _result(
         stop_reason=reason,
         frames_tx=driver.log.count.get("tx", 0),
         frames_rx=driver.log.count.get("rx", 0),
+        state_poll=state_poll,
     )
 
 
-__all__ = ["run_on_bus", "RunResult", "ModuleCycleStats", "discrete_gains", "SCHEMES"]
+__all__ = ["run_on_bus", "RunResult", "ModuleCycleStats", "discrete_gains", "SCHEMES", "STATE_POLLS"]

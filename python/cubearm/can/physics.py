@@ -7,12 +7,17 @@ A backend is any object with
   :class:`ModuleCommand` per joint held constant over the step, and return joint positions
   (rad), velocities (rad/s) and motor currents (A), each shape (6,).
 
-:class:`KinematicBackend` is the simple one: every module follows its ramp command exactly
+The default physics of :class:`~cubearm.can.sim.SimulatedArm` is the Rust PowerCube plant
+(:class:`~cubearm.can.plant_backend.PowerCubeBackend`): the same rigid-body arm, ramp generators,
+servos and thresholds as :func:`cubearm.simulate.simulate`, so a run over the simulated bus and a
+direct simulation are one physics.
+
+:class:`KinematicBackend` is for what the plant does not model: modules on a bench in current
+mode (the first phase of :mod:`cubearm.identify`). Each module follows its ramp command exactly
 (accelerate at the ramp acceleration toward the target up to the ramp velocity, decelerate to
-stop at the target), and the current follows the paper's motor model
-``igap + kb * G * |qd| + km * |tau| / G`` (motor-side kb, km, gear ratio G; paper-notes) with
-``tau`` from ``robot.rnea(q, qd, qdd)`` (or ``robot.gravity(q)``). A rigid-body plant with module
-servos (the Rust ``powercube`` plant) fits the same two methods.
+stop at the target; an acceleration below the modules' smallest, 0.04 rad/s^2, is not taken, as
+in the plant), and the current is the core's motor model (:func:`cubearm._native.motor_currents`,
+the one formula) with ``tau`` from ``robot.rnea(q, qd, qdd)`` (or ``robot.gravity(q)``).
 
 Deterministic: no randomness here (sensor noise is the simulated modules' business).
 """
@@ -26,11 +31,17 @@ from typing import Protocol, Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .. import _native
+from ..errors import InputError
 from ..robot import Robot
 
 Array = NDArray[np.float64]
 
 MODES = ("hold", "ramp", "step", "velocity", "current", "halt", "brake")
+
+MIN_ACCELERATION = 0.04
+"""The modules' smallest acceleration, rad/s^2 (paper V-D; the plant's ``MIN_ACCELERATION``):
+a smaller ramp or velocity-mode acceleration is not taken (the velocity does not change)."""
 
 
 @dataclass
@@ -119,7 +130,7 @@ class KinematicBackend:
             integrated in closed form).
         current_time_constant: time constant of the velocity in current mode, s.
         min_acceleration: the smallest ramp acceleration a module takes (paper-notes: about
-            0.04 rad/s^2); smaller ones are raised to it.
+            0.04 rad/s^2); a smaller one is not taken (the velocity stays), as in the plant.
 
     In current mode an unloaded module settles at the motor velocity
     ``sign(I) * max(0, |I| - igap) / kb`` (so that the motor model holds); a loaded one
@@ -138,10 +149,10 @@ class KinematicBackend:
         torque: str = "rnea",
         dt: float = 5e-4,
         current_time_constant: float = 0.03,
-        min_acceleration: float = 0.04,
+        min_acceleration: float = MIN_ACCELERATION,
     ) -> None:
         if torque not in ("rnea", "gravity"):
-            raise ValueError(f"torque must be 'rnea' or 'gravity', got {torque!r}")
+            raise InputError(f"torque must be 'rnea' or 'gravity', got {torque!r}")
         self.robot = robot
         self.load_robot = load_robot if load_robot is not None else robot
         self.loaded = loaded
@@ -177,8 +188,9 @@ class KinematicBackend:
 
     def currents(self, commands: Sequence[ModuleCommand] | None = None) -> Array:
         """Motor currents now: the commanded current in current mode, else the motor model."""
-        tau = self.joint_torque()
-        cur = self.igap + self.kb * self.gear * np.abs(self.qd) + self.km * np.abs(tau) / self.gear
+        cur = np.asarray(_native.motor_currents(self.robot._r, np.ascontiguousarray(self.qd),
+                                                np.ascontiguousarray(self.joint_torque()),
+                                                self.igap.tolist(), self.kb.tolist(), self.km.tolist()))
         if commands is not None:
             for j, c in enumerate(commands):
                 if c.mode == "current":
@@ -203,6 +215,11 @@ class KinematicBackend:
             self.t = float(t)
         return self.q.copy(), self.qd.copy(), self.currents(commands)
 
+    def _taken(self, j: int, acceleration: float) -> float:
+        """The acceleration module ``j`` applies: at most its maximum, 0 below the smallest."""
+        a = min(abs(acceleration), float(self.a_max[j]))
+        return 0.0 if a < self.min_acceleration else a
+
     def _joint(self, j: int, c: ModuleCommand, p: float, v: float, t0: float, span: float, tau_g: float) -> tuple[float, float, float]:
         """Joint ``j`` over ``span`` s from (p, v) at time t0: exact closed forms where the
         motion has one, steps of at most :attr:`dt` near a ramp's target."""
@@ -217,8 +234,10 @@ class KinematicBackend:
             return p2, v2, (v2 - v) / span
         if m in ("velocity", "halt", "brake"):
             if m == "velocity":
-                amax = min(max(c.acceleration, self.min_acceleration), self.a_max[j])
+                amax = self._taken(j, c.acceleration)
                 goal = max(-self.v_max[j], min(self.v_max[j], c.velocity))
+                if amax == 0.0:
+                    return p + v * span, v, 0.0
             else:
                 amax = self.a_max[j] if c.acceleration <= 0 else min(c.acceleration, self.a_max[j])
                 goal = 0.0
@@ -236,8 +255,10 @@ class KinematicBackend:
                     p, v = c.target, 0.0
             return p, v, (v - v0) / span
         # ramp
-        amax = min(max(c.acceleration, self.min_acceleration), self.a_max[j])
+        amax = self._taken(j, c.acceleration)
         vmax = min(max(c.velocity, 0.0), self.v_max[j])
+        if amax == 0.0:  # not taken: the velocity stays
+            return p + v * span, v, 0.0
         d = c.target - p
         if d == 0.0 and v == 0.0:
             return p, 0.0, 0.0

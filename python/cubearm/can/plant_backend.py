@@ -1,5 +1,6 @@
 """The rigid-body PowerCube arm (Rust, :mod:`cubearm.simulate`'s ``powercube`` plant) as the
-physics of the simulated CAN modules.
+physics of the simulated CAN modules: their default physics, so a run over the simulated bus
+and :func:`cubearm.simulate.simulate` share the ramp generators, servos and thresholds.
 
 Each module's command (:class:`~cubearm.can.physics.ModuleCommand`) becomes an extended ramp
 for that module's ramp generator, which its servo tracks against the arm's dynamics; the modules
@@ -25,9 +26,12 @@ Array = NDArray[np.float64]
 
 class PowerCubeBackend:
     """Physics backend: the arm's rigid-body dynamics driven by the modules' ramp generators
-    and servos (1 ms steps in Rust). ``clean`` drops quantisation, thresholds and current error."""
+    and servos (1 ms steps in Rust), with the paper's thresholds (smallest velocity and
+    acceleration) as in :func:`cubearm.simulate.simulate`. ``clean`` drops the thresholds.
+    (Encoder steps are the simulated modules' ``position_resolution``; the currents are the motor
+    model without the simulated model error.)"""
 
-    def __init__(self, robot: Robot, seed: int = 0, clean: bool = True) -> None:
+    def __init__(self, robot: Robot, seed: int = 0, clean: bool = False) -> None:
         self.robot = robot
         self._arm = _native.PowerCubeArm(robot._r, [0.0] * 6, int(seed), bool(clean))
         self._t0 = 0.0
@@ -35,6 +39,10 @@ class PowerCubeBackend:
         self.q = np.zeros(6)
         self.qd = np.zeros(6)
         self.qdd = np.zeros(6)
+        self.setpoint = np.zeros(6)
+        """The modules' ramp set-points, rad (what their MOTION and RAMP_END bits follow)."""
+        self.setpoint_velocity = np.zeros(6)
+        """Their velocities, rad/s."""
         self._vmax = robot.actuator("max_velocity")
         self._amax = robot.actuator("max_acceleration")
         self._lo, self._hi = robot.q_min, robot.q_max
@@ -46,6 +54,7 @@ class PowerCubeBackend:
         self.q = np.asarray(q, dtype=np.float64).copy()
         self.qd = np.zeros(6)
         self._arm.reset(self.q.tolist())
+        self.setpoint, self.setpoint_velocity = self.q.copy(), np.zeros(6)
         self._t0 = float(t)
         self._last = [None] * 6
 
@@ -76,6 +85,8 @@ class PowerCubeBackend:
         t_before = self._arm.time
         q, qd, cur = self._arm.advance(t - self._t0)
         self.q, self.qd = np.asarray(q), np.asarray(qd)
+        sp, spd = self._arm.set_points()
+        self.setpoint, self.setpoint_velocity = np.asarray(sp), np.asarray(spd)
         dt = max(self._arm.time - t_before, 1e-9)
         self.qdd = (self.qd - qd_before) / dt
         return self.q.copy(), self.qd.copy(), np.asarray(cur)

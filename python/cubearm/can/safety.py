@@ -29,6 +29,8 @@ from typing import Iterator, Sequence
 
 import numpy as np
 
+from .. import _bounds
+from ..errors import InputError
 from ..robot import Robot
 from . import protocol as P
 from .driver import PowerCubeBus
@@ -84,18 +86,18 @@ class SafetyGuard:
         self.robot = robot
         ids = list(module_ids) if module_ids is not None else (list(driver.modules) or list(range(1, robot.dof + 1)))
         if len(ids) != robot.dof:
-            raise SafetyError(f"{len(ids)} module ids {ids} for a {robot.dof}-joint robot")
+            raise InputError(f"{len(ids)} module ids {ids} for a {robot.dof}-joint robot")
         self.ids = ids
         self.q_min, self.q_max = robot.q_min, robot.q_max
         self.v_max = robot.actuator("max_velocity")
         self.a_max = robot.actuator("max_acceleration")
         self.i_max = robot.actuator("max_current")
-        self.margin = float(margin)
-        self.far_offset = float(far_offset)
-        self.far_threshold = float(far_threshold)
+        self.margin = _bounds.Range(0.0, 0.5, "rad").check(margin, "margin")
+        self.far_offset = _bounds.Range(0.0, 2 * math.pi, "rad").check(far_offset, "far_offset")
+        self.far_threshold = _bounds.Range(0.0, 2 * math.pi, "rad").check(far_threshold, "far_threshold")
         self.require_watchdog = bool(require_watchdog)
-        self.position_tolerance = float(position_tolerance)
-        self.halt_timeout = float(halt_timeout)
+        self.position_tolerance = _bounds.Range(0.0, math.pi, "rad").check(position_tolerance, "position_tolerance")
+        self.halt_timeout = _bounds.TIMEOUT_S.check(halt_timeout, "halt_timeout")
         self.t0_ns: int | None = None
         self.tripped: SafetyError | None = None
 
@@ -146,12 +148,13 @@ class SafetyGuard:
         message) or a position outside the limits."""
         if state & ShortState.ERROR:
             m = self.ids[j]
+            halted = self.halt_all()  # first: reading the state word for the message may time out
             detail = "ERROR"
             try:
                 detail = P.flag_names(self.driver.read_state(m))
             except (ModuleError, CanError):
                 pass
-            raise self.trip(f"module {m} reports {detail}", module=m)
+            raise self.trip(f"module {m} reports {detail}", module=m, halted=halted)
         self.check_position(j, position)
 
     def check_state(self, j: int, state: State) -> None:
@@ -241,13 +244,18 @@ class SafetyGuard:
         self.driver.log.flush()
         return [m for m, ok in acks.items() if ok], [m for m, ok in acks.items() if not ok]
 
-    def trip(self, reason: str, *, module: int | None = None) -> SafetyError:
-        """Halts every module and returns the :class:`SafetyError` to raise."""
-        halted, not_halted = self.halt_all()
+    def trip(self, reason: str, *, module: int | None = None,
+             halted: tuple[list[int], list[int]] | None = None) -> SafetyError:
+        """Halts every module (unless ``halted``, the result of a :meth:`halt_all` just sent, is
+        given) and returns the :class:`SafetyError` to raise; a frame-log failure is named after
+        the halt."""
+        acked, not_halted = halted if halted is not None else self.halt_all()
+        if self.driver.log.error is not None and "frame log" not in reason:
+            reason = f"{reason.rstrip('.')}; the frame log failed: {self.driver.log.error}"
         t = None
         if self.t0_ns is not None:
             t = (self.driver.clock.now_ns() - self.t0_ns) * 1e-9
-        err = SafetyError(reason, module=module, halted=halted, not_halted=not_halted, t=t)
+        err = SafetyError(reason, module=module, halted=acked, not_halted=not_halted, t=t)
         self.tripped = err
         return err
 

@@ -22,7 +22,9 @@ bus wire between them and the host:
   set in ACT_CONFIG, a module that sees no refresh broadcast for ``watchdog_timeout`` (default
   50 ms, three of the paper's cycles; no public source gives the real value) sets
   ``ERROR | COMM_ERROR | HALTED`` and brakes to rest.
-* **Physics.** A pluggable backend (:mod:`cubearm.can.physics`), the kinematic one by default.
+* **Physics.** A pluggable backend (:mod:`cubearm.can.physics`); by default the Rust PowerCube
+  plant (:class:`~cubearm.can.plant_backend.PowerCubeBackend`), the same physics as
+  :func:`cubearm.simulate.simulate`.
 * **Faults** for tests (:meth:`inject`): dropped, delayed or corrupted replies (wrong byte 1,
   wrong id), a module that goes silent, ERROR, POWERFAULT, a bus error frame.
 
@@ -49,7 +51,8 @@ from numpy.typing import ArrayLike
 from ..robot import Robot
 from . import protocol as P
 from .clock import SimClock, poll
-from .physics import KinematicBackend, ModuleCommand, PhysicsBackend
+from ..errors import InputError
+from .physics import ModuleCommand, PhysicsBackend
 from .protocol import Cmd, Config, Frame, Motion, Param, State
 
 if TYPE_CHECKING:
@@ -104,6 +107,7 @@ class Fault:
     delay: float = 0.0
     also_correct: bool = False
     flags: int = 0
+    offset: float = 0.0
     hits: int = 0
 
     def active(self, t: float) -> bool:
@@ -120,6 +124,8 @@ FAULT_KINDS = (
     "powerfault",  # ERROR | POWERFAULT | HALTED, cleared only by power_cycle()
     "halt",  # the module halts by itself (HALTED without ERROR, e.g. an emergency-stop input)
     "bus_error",  # an error frame appears on the bus at `at`
+    "bias",  # from `at` the module reports its position `offset` rad off (an encoder slip or jump)
+    "stall",  # from `at` the module acknowledges motion commands but stands still (a seized joint)
 )
 
 
@@ -178,7 +184,9 @@ class SimulatedArm:
         clock: a :class:`SimClock` to run in virtual time; None to run in real time
             (:meth:`start`).
         module_ids: the module id of each joint (default 1..6).
-        backend: the physics (default :class:`KinematicBackend` of ``robot``).
+        backend: the physics (default :class:`~cubearm.can.plant_backend.PowerCubeBackend` of
+            ``robot``: the rigid-body arm with the modules' ramp generators, servos and
+            thresholds; :class:`KinematicBackend` for current mode).
         q0: initial joint positions, rad (default zeros).
         module_latency, latency_jitter: module processing time of a request and its standard
             deviation (Gaussian, clipped at zero), s.
@@ -215,7 +223,7 @@ class SimulatedArm:
         self.robot = robot
         if bus is None:
             if channel is None:
-                raise ValueError("give the arm a bus or a channel")
+                raise InputError("give the arm a bus or a channel")
             bus = can.Bus(interface=interface, channel=channel)
             self._own_bus = True
         else:
@@ -223,9 +231,13 @@ class SimulatedArm:
         self.bus = bus
         ids = list(module_ids) if module_ids is not None else list(range(1, robot.dof + 1))
         if len(ids) != robot.dof or len(set(ids)) != len(ids) or not all(i in P.MODULE_IDS for i in ids):
-            raise ValueError(f"module_ids must be {robot.dof} distinct ids in 1..31, got {ids}")
+            raise InputError(f"module_ids must be {robot.dof} distinct ids in 1..31, got {ids}")
         self.module_ids = ids
-        self.backend: PhysicsBackend = backend if backend is not None else KinematicBackend(robot)
+        if backend is None:
+            from .plant_backend import PowerCubeBackend
+
+            backend = PowerCubeBackend(robot, seed=seed)
+        self.backend: PhysicsBackend = backend
         self.module_latency = float(module_latency)
         self.latency_jitter = float(latency_jitter)
         self.host_latency = float(host_latency)
@@ -304,15 +316,16 @@ class SimulatedArm:
         """Injects a fault from time ``at`` (s, arm time); see :data:`FAULT_KINDS`. Keyword
         arguments: ``count`` (replies affected; None for all), ``probability`` (per reply),
         ``delay`` (s, for ``delay``), ``also_correct`` (corrupt: send the right reply after the
-        corrupted one), ``flags`` (extra State bits for ``error``)."""
+        corrupted one), ``flags`` (extra State bits for ``error``), ``offset`` (rad, for
+        ``bias``)."""
         if kind not in FAULT_KINDS:
-            raise ValueError(f"fault kind {kind!r} unknown; known: {', '.join(FAULT_KINDS)}")
+            raise InputError(f"fault kind {kind!r} unknown; known: {', '.join(FAULT_KINDS)}")
         if kind != "bus_error" and module not in self.modules:
-            raise ValueError(f"fault {kind!r} needs one of the module ids {self.module_ids}, got {module!r}")
+            raise InputError(f"fault {kind!r} needs one of the module ids {self.module_ids}, got {module!r}")
         f = Fault(kind, module, at, **kw)
         with self._lock:
             self.faults.append(f)
-            if kind in ("silent", "error", "powerfault", "halt", "bus_error"):
+            if kind in ("silent", "error", "powerfault", "halt", "bus_error", "stall"):
                 self._push(max(self._t, int(round(at * 1e9))), "fault", f)
         return f
 
@@ -442,6 +455,8 @@ class SimulatedArm:
         elif f.kind == "halt":
             m.state |= S.HALTED
             m.command = ModuleCommand("halt", acceleration=m.max_acc)
+        elif f.kind == "stall":
+            m.command = ModuleCommand("brake", acceleration=m.max_acc)
         self.frames.append(SimFrame(t, "event", 0, b"", f"module {f.module}: fault {f.kind}"))
 
     # -- physics --------------------------------------------------------------------------------
@@ -460,19 +475,31 @@ class SimulatedArm:
                 m.state |= S.ERROR | S.BEYOND_SOFT | S.HALTED
                 m.command = ModuleCommand("halt", acceleration=m.max_acc)
             c = m.command
-            if m.homing and c.mode == "ramp" and p == c.target and self.qd[j] == 0.0:
+            if m.homing and c.mode == "ramp" and self._ramp_ended(j, c):
                 m.homing = False
                 m.state |= S.HOME_OK
+
+    def _set_point(self, j: int) -> tuple[float, float]:
+        """Module ``j``'s profile set-point (position, velocity): its ramp generator's where the
+        physics has one (a servo never stands exactly still), else the joint's own state."""
+        sp = getattr(self.backend, "setpoint", None)
+        if sp is not None:
+            return float(sp[j]), float(self.backend.setpoint_velocity[j])  # type: ignore[attr-defined]
+        return float(self.q[j]), float(self.qd[j])
+
+    def _ramp_ended(self, j: int, c: ModuleCommand) -> bool:
+        p, v = self._set_point(j)
+        return abs(p - c.target) <= 1e-9 and v == 0.0
 
     def _state_word(self, m: SimModule) -> int:
         s = m.state & ~_MOTION_FLAGS
         j = m.joint
-        v = float(self.qd[j])
+        _, v = self._set_point(j)
         if abs(v) > 1e-9:
             s |= S.MOTION
         c = m.command
         if c.mode == "ramp":
-            if float(self.q[j]) == c.target and v == 0.0:
+            if self._ramp_ended(j, c):
                 s |= S.RAMP_END
             else:
                 a = float(getattr(self.backend, "qdd", np.zeros(6))[j])
@@ -484,8 +511,12 @@ class SimulatedArm:
                     s |= S.RAMP_DEC
         return s
 
+    def _active(self, kind: str, module: int) -> list[Fault]:
+        ts = self._t * 1e-9
+        return [f for f in self.faults if f.kind == kind and f.module == module and f.active(ts)]
+
     def _position(self, j: int) -> float:
-        p = float(self.q[j])
+        p = float(self.q[j]) + sum(f.offset for f in self._active("bias", self.module_ids[j]))
         r = self.position_resolution
         return round(p / r) * r if r > 0 else p
 
@@ -682,6 +713,8 @@ class SimulatedArm:
     def _motion(self, t: int, m: SimModule, mo: Motion, value: float, ms: int) -> None:
         if m.state & _FAULT_FLAGS:
             return  # acknowledged, not executed: only RESET resumes motion
+        if self._active("stall", m.module):
+            return  # acknowledged, and the joint does not move (no fault bit: only the position tells)
         m.homing = False
         if mo in (Motion.FRAMP, Motion.FRAMP_EXT, Motion.FSTEP, Motion.FSTEP_EXT):
             if value < m.min_pos or value > m.max_pos:
