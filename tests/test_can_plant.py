@@ -39,8 +39,10 @@ def test_bus_run_on_the_rigid_body_arm_tracks_like_the_direct_simulation(traj: c
     bus = res.max_error(0.2)
     direct = simulate(traj, "powercube").max_errors_after(0.2)[0]
     assert np.all(bus < 0.02) and np.all(direct < 0.02)  # the paper's Fig. 4 bound
-    # within a factor of the direct run's error (bus timing and sensor models differ)
-    assert bus.max() < 3 * direct.max() + 1e-3
+    # one physics (the same Rust plant); the loops differ in their measurements (the bus loop
+    # differentiates time-stamped positions, the direct one reads quantised velocities) and bus
+    # timing: measured 1.36x the direct run's largest error for this seed (1.09-1.43 on seeds 0-2)
+    assert bus.max() < 1.5 * direct.max()
 
 
 def test_backend_follows_a_ramp_against_gravity() -> None:
@@ -57,3 +59,24 @@ def test_backend_follows_a_ramp_against_gravity() -> None:
     assert cur.shape == (6,) and np.all(cur >= r.actuator("igap") - 1e-12)
     with pytest.raises(CanError, match="current mode"):
         be.step(2.1, [ModuleCommand("current", current=1.0)] * 6)
+
+
+def test_the_simulated_modules_are_the_plant_with_its_thresholds() -> None:
+    """The default physics behind the simulated bus is the Rust plant of simulate(): an
+    acceleration below the modules' smallest (0.04 rad/s^2, paper V-D) is not taken, just above it
+    the joint moves by u t^2 / 2, as in the plant's own test."""
+    r = cubearm.Robot.powercube6()
+    q0 = np.array([0.2, -1.2, -1.0, 0.3, -0.3, -0.5])
+    driver, arm = simulated_bus(r, q0=q0, driver_kwargs={"reset_wait": 0.01})
+    try:
+        assert isinstance(arm.backend, PowerCubeBackend)
+        driver.move_ramp_extended(1, q0[0] + 2.0, 1.0, 0.039)
+        driver.clock.sleep(2.0)
+        assert abs(driver.read_position(1) - q0[0]) < 1e-9 + arm.position_resolution
+        driver.move_ramp_extended(1, q0[0] + 2.0, 1.0, 0.041)
+        driver.clock.sleep(2.0)
+        moved = driver.read_position(1) - q0[0]
+        assert 0.07 < moved < 0.09  # 0.041 * 2^2 / 2 = 0.082 rad, less the servo's lag
+    finally:
+        driver.close()
+        arm.close()

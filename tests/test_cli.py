@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pinocchio as pin  # the oracle of the URDF test: a missing peer fails, never skips
 import pytest
 
 import cubearm
@@ -91,7 +92,6 @@ def test_robot_show_toml_round_trips() -> None:
 
 
 def test_export_urdf_writes_a_file_pinocchio_loads(tmp_path: Path) -> None:
-    pin = pytest.importorskip("pinocchio")
     out = tmp_path / "sub" / "arm.urdf"
     p = run("export-urdf", "-o", str(out))
     assert p.returncode == 0, p.stderr

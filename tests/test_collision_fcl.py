@@ -14,12 +14,11 @@ grow or shrink by the tolerance. FCL is the oracle; our native batch call
 
 from __future__ import annotations
 
+import fcl  # the oracle: a missing peer fails, never skips
 import numpy as np
 import pytest
 
 import cubearm
-
-fcl = pytest.importorskip("fcl")
 
 N = 25_000  # per family
 SIGNS = np.array([[(k & 1) * 2 - 1, ((k >> 1) & 1) * 2 - 1, ((k >> 2) & 1) * 2 - 1] for k in range(8)], dtype=float)

@@ -459,8 +459,9 @@ def test_current_limit_is_active_on_the_example(example: Trajectory, example_fre
     assert np.min(np.abs(g[a:b])) <= 1e-6, g[a:b]
     cur = [c for _, _, c in p.t_star()]
     assert max(cur) == pytest.approx(25.0, rel=1e-6)
-    # the returned trajectory: the dense maximum within 0.5 % of 25 A, not above it
-    tt = np.concatenate([np.arange(0.0, example.duration, 2e-4), example.knot_times, example.t_star])
+    # the returned trajectory: the dense maximum within 0.5 % of 25 A, not above it (a 5 kHz scan
+    # and the knots; not the t*, where the current sits on the limit by construction)
+    tt = np.concatenate([np.arange(0.0, example.duration, 2e-4), example.knot_times])
     peak = current_by_rnea(example, tt)[1].max()
     assert 25.0 * (1 - 0.005) <= peak <= 25.0 * (1 + 1e-5), peak
     c = example.check(1000.0)
@@ -486,8 +487,10 @@ def gap_case(seed: int) -> np.ndarray:
 def test_candidate_method_against_the_dense_maximum() -> None:
     """At the optimizer's answer (before the repair), the true (dense) peak current over the
     paper's candidate prediction max_i I(t*_i): the candidates are points of the curve, so the
-    dense peak (scan with the t* included) is never below; how far above is recorded for the
-    cases where the current limit binds (on 2 of the 24 the optimum is bound by other limits)."""
+    dense peak (a scan of 1000 points per interval, the t* not among them) is not below them; how
+    far above is recorded for the cases where the current limit binds (on 2 of the 24 the optimum
+    is bound by other limits), and bounded: measured at most 4.8% on these 22 fixed cases, so a
+    6% bound fails if the candidate method's underestimate grows by a quarter."""
     GAPS.clear()
     for seed in range(24):
         via = gap_case(seed)
@@ -503,13 +506,13 @@ def test_candidate_method_against_the_dense_maximum() -> None:
         ts = p.t_star()
         cand = max(c for _, _, c in ts)
         t0 = traj_at(via, h)
-        tt = np.concatenate([interval_grid(t0, 1000), [x for x, _, _ in ts]])
+        tt = interval_grid(t0, 1000)  # without the t*: the scan must find the peak on its own
         _, tot = t0.current(tt)
         _, tot_ref = current_by_rnea(t0, tt)
         np.testing.assert_allclose(tot, tot_ref, rtol=1e-10)
         _, at_star = t0.current(np.array([x for x, _, _ in ts]))
         np.testing.assert_allclose(at_star, [c for _, _, c in ts], rtol=1e-10)
-        assert tot.max() >= cand - 1e-9
+        assert tot.max() >= cand * (1 - 1e-6)  # measured: >= cand (1 + 2.4e-5) on every case
         assert cand <= 25.0 * (1 + 1e-6)
         if cand < 25.0 * (1 - 1e-5):
             continue  # the optimum is bound by other limits: the gap does not matter there
@@ -519,7 +522,7 @@ def test_candidate_method_against_the_dense_maximum() -> None:
     print(f"\ncandidate vs dense peak current, {len(GAPS)} cases: (dense/candidate - 1) min {rel.min():.2e} "
           f"median {np.median(rel):.2e} p90 {np.quantile(rel, 0.9):.2e} max {rel.max():.2e}; "
           f"all: {', '.join(f'{x:.4f}' for x in sorted(rel))}")
-    assert rel.max() < 0.25  # a loose sanity bound; the distribution itself is the result
+    assert rel.max() < 0.06
 
 
 # -- bad input -----------------------------------------------------------------------------------

@@ -128,10 +128,8 @@ def cmd_ik(args: argparse.Namespace) -> int:
     r = _robot(args)
     t = _target(args)
     status = r.ik_status(t)
-    if args.near is not None:
-        sols = r.ik_nearest(t, _angles(args.near, args.rad))[None, :]
-    else:
-        sols = r.ik(t)
+    assert not isinstance(status, list)  # one pose, one status
+    sols = r.ik_nearest(t, _angles(args.near, args.rad))[None, :] if args.near is not None else r.ik(t)
     assert isinstance(sols, np.ndarray)
     out = [_show_angles(s, args.rad) for s in sols]
     if args.json:
@@ -221,7 +219,7 @@ def add_plan(sub: Any, common: argparse.ArgumentParser) -> None:
 def environment_record(task: Any, environment: Sequence[Any]) -> dict[str, Any]:
     """What trajectory.json records of the task's cell, so that `cubearm run` checks the same
     collisions: the task file, the margin (m) and every environment box (m, rotation matrix)."""
-    boxes = []
+    boxes: list[dict[str, Any]] = []
     for b in environment:
         for i in range(len(b.center)):
             boxes.append({"name": b.names[i] if getattr(b, "names", None) else f"box {len(boxes) + 1}",
@@ -254,6 +252,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
         result = e.plan
     coll = result.collision
     if coll is not None and not coll.ok and not args.allow_collisions:
+        assert coll.t is not None
         seg = int(np.searchsorted(result.trajectory.via_times, coll.t, side="right"))
         seg = min(max(seg, 1), len(result.via_points) - 1)
         raise CubearmError(

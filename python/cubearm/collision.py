@@ -27,7 +27,7 @@ from typing import TYPE_CHECKING, Any, Iterable, Iterator, NamedTuple, Sequence,
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import _native
+from . import _bounds, _native
 from .errors import InputError
 from .pose import rpy_to_matrix
 
@@ -202,13 +202,7 @@ def _env_arrays(env: EnvLike) -> tuple[Array, Array, Array] | None:
 
 
 def _margin(margin: float) -> float:
-    try:
-        m = float(margin)
-    except (TypeError, ValueError):
-        raise InputError(f"margin: expected a number of m, got {margin!r}") from None
-    if not (np.isfinite(m) and m >= 0):
-        raise InputError(f"margin must be finite and >= 0 m, got {margin}")
-    return m
+    return _bounds.MARGIN_M.check(margin, "margin")
 
 
 # -- results --------------------------------------------------------------------------------------
@@ -429,9 +423,7 @@ class CollisionModel:
     def check_trajectory(self, traj: "Trajectory", env: EnvLike = None, margin: float = 0.005,
                          v_max: ArrayLike | None = None) -> CollisionCheck:
         """See :func:`check_collisions`."""
-        m = float(margin)
-        if not (np.isfinite(m) and m > 0):
-            raise InputError(f"margin must be finite and > 0 m for a trajectory check (it sets the step), got {margin}")
+        m = _bounds.SWEEP_MARGIN_M.check(margin, "margin")  # > 0: it sets the step
         v = None
         if v_max is not None:
             va = np.asarray(v_max, dtype=np.float64)
@@ -440,7 +432,7 @@ class CollisionModel:
             v = [float(x) for x in va]
         d = self._m.first_collision_along_spline(traj._s, v, _env_arrays(env), m)
         hit = d["hit"]
-        common = dict(margin=m, step=float(d["step"]), samples=int(d["samples"]),
+        common: dict[str, Any] = dict(margin=m, step=float(d["step"]), samples=int(d["samples"]),
                       v_max=np.asarray(d["v_max"]), duration=traj.duration)
         if hit is None:
             return CollisionCheck(ok=True, t=None, pair=None, q=None, **common)
@@ -506,9 +498,9 @@ def obb_intersect(centers_a: ArrayLike, rot_a: ArrayLike, half_a: ArrayLike, cen
     Returns:
         (n,) bool: whether each pair comes closer than the margin (touching counts).
     """
-    arrs = [np.ascontiguousarray(np.asarray(x, dtype=np.float64))
-            for x in (centers_a, rot_a, half_a, centers_b, rot_b, half_b)]
-    return np.asarray(_native.obb_intersect(*arrs, _margin(margin)), dtype=bool)
+    ca, ra, ha, cb, rb, hb = (np.ascontiguousarray(np.asarray(x, dtype=np.float64))
+                              for x in (centers_a, rot_a, half_a, centers_b, rot_b, half_b))
+    return np.asarray(_native.obb_intersect(ca, ra, ha, cb, rb, hb, _margin(margin)), dtype=np.bool_)
 
 
 __all__ = [

@@ -14,7 +14,7 @@ from typing import Sequence
 
 import numpy as np
 
-from . import _native
+from . import _bounds, _native
 from .errors import InputError
 
 #: The paper's mean period between two commands to the same module with six modules, s.
@@ -47,16 +47,16 @@ def design_gains(T: float = PAPER_PERIOD, poles: Sequence[float] = PAPER_POLES) 
     """Discrete pole placement for the sampled double integrator.
 
     Args:
-        T: sampling period, s (> 0). poles: two continuous poles, 1/s (real, < 0).
+        T: sampling period, s, in :data:`cubearm._bounds.PERIOD_S` (0.1 ms .. 1 s).
+        poles: two continuous poles, 1/s (real, < 0).
 
     Returns:
         The :class:`Gains`.
     """
-    p = [float(x) for x in poles]
+    p = [_bounds.number(x, "poles", "1/s") for x in poles]
     if len(p) != 2:
         raise InputError(f"poles: expected 2 continuous poles, got {len(p)}")
-    if not (np.isfinite(T) and T > 0):
-        raise InputError(f"T must be finite and > 0 s, got {T}")
+    T = _bounds.PERIOD_S.check(T, "T")
     for i, x in enumerate(p):
         if not (np.isfinite(x) and x < 0):
             raise InputError(f"poles[{i}] must be finite and < 0 (a stable pole), got {x}")

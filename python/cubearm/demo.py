@@ -100,6 +100,7 @@ def _run(out: Path, robot_name: str, st: Stages) -> int:
     settled = t2[np.nonzero(np.abs(e2) >= 1e-3)[0][-1] + 1] if np.any(np.abs(e2) >= 1e-3) else 0.0
     overshoot = max(float(e2.max()), 0.0)
     di = pc.current_measured - pc.current_predicted
+    ce = pc.settings["current_error"]
     st = traj.stats
     lim = traj.limits
     md = [
@@ -136,8 +137,8 @@ def _run(out: Path, robot_name: str, st: Stages) -> int:
         "Largest ratio to every limit over the whole trajectory (1 kHz; 1 = at the limit, active):", "",
         "| limit | joint 1 | joint 2 | joint 3 | joint 4 | joint 5 | joint 6 |", "|---|---|---|---|---|---|---|",
     ]
-    for k in ("velocity", "acceleration", "jerk", "position"):
-        md.append(f"| {k} | " + " | ".join(f"{v:.4f}" for v in check[k]) + " |")
+    for fam in ("velocity", "acceleration", "jerk", "position"):
+        md.append(f"| {fam} | " + " | ".join(f"{v:.4f}" for v in check[fam]) + " |")
     md += ["", f"Current: {check['max_current']:.3f} A at {check['max_current_time']:.2f} s (limit 25 A, ratio {check['current']:.4f}).",
            "", "![Figure 2](fig2.png)", "",
            "## The controller (section IV)", "",
@@ -153,7 +154,9 @@ def _run(out: Path, robot_name: str, st: Stages) -> int:
            "| | joint 1 | joint 2 | joint 3 | joint 4 | joint 5 | joint 6 | the paper |", "|---|---|---|---|---|---|---|---|",
            "| max abs position error (rad) | " + " | ".join(f"{v:.4f}" for v in e_pos) + " | < 0.02 |",
            "| max abs velocity error (rad/s) | " + " | ".join(f"{v:.4f}" for v in e_vel) + " | < 0.03 |",
-           "", f"Measured minus predicted current: {di.min():.2f} to {di.max():.2f} A (the paper saw up to 5 A).", "",
+           "", f"Simulated current, \"measured\" minus predicted: {di.min():.2f} to {di.max():.2f} A. This is the "
+           f"simulation's own model error (a parameter: mean {ce[0]:g} A, amplitude {ce[1]:g} A, set to the paper's "
+           "observed shift of up to 5 A), so it shows the setting reproduced, not a measurement.", "",
            "![Figure 4](fig4.png)", "", "![Figure 5](fig5.png)", "",
            "## The motion in 3D", "",
            "In report.html: the arm's collision boxes (the boxes the collision check tests) and the cell's boxes "

@@ -59,7 +59,7 @@ class Limits:
                 raise InputError(f"limits['position']: joint {j + 1} needs finite min < max, got {p[j].tolist()}")
         return cls(**values)
 
-    def native(self) -> tuple[list[float], ...]:
+    def native(self) -> tuple[list[float], list[float], list[float], list[float], list[float]]:
         return (self.velocity.tolist(), self.acceleration.tolist(), self.jerk.tolist(),
                 self.position[:, 0].tolist(), self.position[:, 1].tolist())
 

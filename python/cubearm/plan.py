@@ -22,7 +22,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import NonlinearConstraint, minimize
 from threadpoolctl import ThreadpoolController
 
-from . import _native
+from . import _bounds, _native
 from .errors import InputError, PlanningError
 from .limits import LIMIT_KEYS, Limits
 from .robot import Robot
@@ -96,7 +96,9 @@ class _Cached:
     """Evaluates the native problem once per h; SciPy asks for f, grad, g, jac separately."""
 
     def __init__(self, problem: Any, scale: float) -> None:
-        self.p, self.scale, self.key, self.value, self.evals = problem, scale, None, None, 0
+        self.p, self.scale, self.evals = problem, scale, 0
+        self.key: bytes | None = None
+        self.value: tuple[float, Array, Array, Array] | None = None
 
     def __call__(self, h: Array) -> tuple[float, Array, Array, Array]:
         h = np.asarray(h, dtype=np.float64)
@@ -203,8 +205,7 @@ def plan(
         raise InputError("kT and kJ cannot both be 0")
     if current_mode not in ("candidates", "dense"):
         raise InputError(f"current_mode must be 'candidates' or 'dense', got {current_mode!r}")
-    if isinstance(dense_samples, bool) or not isinstance(dense_samples, (int, np.integer)) or dense_samples < 2:
-        raise InputError(f"dense_samples must be an integer >= 2 (samples per interval), got {dense_samples!r}")
+    _bounds.DENSE_SAMPLES.check(dense_samples, "dense_samples"), _bounds.MAX_ITER.check(max_iter, "max_iter")
     if current_limit is not None and not (np.isfinite(current_limit) and current_limit > 0):
         raise InputError(f"current_limit must be finite and > 0 A (or None), got {current_limit}")
     for k, q in enumerate(via):

@@ -5,7 +5,7 @@ hold (the paper's Simulink run, Fig. 3), and ``"powercube"``, the arm's rigid-bo
 by each module's own ramp generator and servo, with the bus timing (six modules served one after
 another, about 16.4 ms a cycle, jitter), encoder quantisation (0.02 deg), the modules' smallest
 velocity and acceleration (1.7e-5 rad/s, 0.04 rad/s^2) and the measured current with a model
-error. Deterministic for a given seed.
+error (:data:`PAPER_CURRENT_ERROR`, a simulation parameter). Deterministic for a given seed.
 """
 
 from __future__ import annotations
@@ -14,15 +14,20 @@ from dataclasses import dataclass, field
 from typing import Any, Sequence
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
-from . import _native
+from . import _bounds, _native
 from ._io import write_atomic
 from .control import PAPER_PERIOD, PAPER_POLES, design_gains
 from .errors import InputError
 from .trajectory import Trajectory
 
 Array = NDArray[np.float64]
+
+PAPER_CURRENT_ERROR = (2.0, 3.0)
+"""The powercube plant's simulated current error, (mean A, amplitude A): -1 A .. +5 A, the range
+of the paper's observed "shift between measured and computed currents" (V-D). The core's
+``PAPER_CURRENT_ERROR_MEAN`` / ``_AMPLITUDE``."""
 
 
 @dataclass
@@ -86,7 +91,7 @@ def simulate(
     trajectory: Trajectory,
     plant: str = "powercube",
     *,
-    initial_offset: Sequence[float] | None = None,
+    initial_offset: ArrayLike | None = None,
     seed: int = 0,
     period: float = PAPER_PERIOD,
     poles: Sequence[float] = PAPER_POLES,
@@ -94,6 +99,7 @@ def simulate(
     saturation: bool = False,
     adapt_period: bool = False,
     clean: bool = False,
+    current_error: tuple[float, float] = PAPER_CURRENT_ERROR,
 ) -> Run:
     """Tracks ``trajectory`` with the paper's controller on a simulated plant.
 
@@ -108,6 +114,10 @@ def simulate(
         adapt_period: redesign the gains for the measured mean period every cycle.
         clean: exact bus slots at ``period`` and, for the powercube plant, no quantisation,
             thresholds or current error.
+        current_error: the simulated error of the "measured" supply current of the powercube
+            plant, (mean A, amplitude A): a slowly varying offset within mean +- amplitude. A
+            simulation parameter, not a finding: the default, :data:`PAPER_CURRENT_ERROR`, puts
+            it where the paper observed it (up to 5 A above the model).
 
     Returns:
         The :class:`Run`.
@@ -117,15 +127,17 @@ def simulate(
     off = np.zeros(6) if initial_offset is None else np.asarray(initial_offset, dtype=np.float64)
     if off.shape != (6,) or not np.all(np.isfinite(off)):
         raise InputError(f"initial_offset: expected 6 finite angles (rad), got {off.tolist()}")
-    if not (np.isfinite(settle) and settle >= 0):
-        raise InputError(f"settle must be finite and >= 0 s, got {settle}")
+    settle = _bounds.SETTLE_S.check(settle, "settle")
+    seed = _bounds.integer(seed, "seed")
+    ce = (_bounds.number(current_error[0], "current_error[0]", "A"), _bounds.number(current_error[1], "current_error[1]", "A"))
     g = design_gains(period, poles)  # validates period and poles
     d = _native.simulate(trajectory.robot._r, trajectory._s, plant, trajectory.duration + settle,
                          float(period), g.poles_continuous, off.tolist(), int(seed), bool(saturation),
-                         bool(adapt_period), bool(clean))
+                         bool(adapt_period), bool(clean), ce)
     return Run(plant=plant, t=np.asarray(d["t"]), q_ref=np.asarray(d["q_ref"]), qd_ref=np.asarray(d["qd_ref"]),
                qdd_ref=np.asarray(d["qdd_ref"]), q=np.asarray(d["q"]), qd=np.asarray(d["qd"]), u=np.asarray(d["u"]),
                current_t=np.asarray(d["current_t"]), current_measured=np.asarray(d["current_measured"]),
                current_predicted=np.asarray(d["current_predicted"]), kd=tuple(d["kd"]),
                poles=tuple(d["poles_discrete"]), period=float(d["period"]),
-               settings={"seed": seed, "initial_offset": off.tolist(), "saturation": saturation, "clean": clean})
+               settings={"seed": seed, "initial_offset": off.tolist(), "saturation": saturation, "clean": clean,
+                         "current_error": None if clean else ce})

@@ -66,6 +66,7 @@ from typing import Any
 
 import numpy as np
 
+from . import _bounds
 from .collision import Box
 from .errors import CubearmError, InputError
 from .pose import rpy_to_matrix
@@ -252,8 +253,8 @@ def _collision(origin: str, c: Any) -> tuple[float, str | None]:
         return 0.005, None
     c = _keys(origin, "collision", c, ("margin", "check"))
     margin = _number(origin, "collision.margin", c.get("margin", 0.005))
-    if margin <= 0:
-        raise TaskError(f"{origin}: collision.margin: must be > 0 m, got {margin}")
+    if not _bounds.SWEEP_MARGIN_M.contains(margin):
+        raise TaskError(f"{origin}: collision.margin: must be in {_bounds.SWEEP_MARGIN_M}, got {margin}")
     check = c.get("check", "error")
     if check not in ("error", "warn", "off"):
         raise TaskError(f"{origin}: collision.check: expected \"error\", \"warn\" or \"off\", got {check!r}")
@@ -342,4 +343,6 @@ def load_task(path: str | os.PathLike[str]) -> Task:
         text = p.read_text(encoding="utf-8")
     except OSError as e:
         raise TaskError(f"{p}: cannot read the task file: {e.strerror}") from None
+    except UnicodeDecodeError as e:
+        raise TaskError(f"{p}: the task file is not UTF-8 text (byte {e.start})") from None
     return parse_task(text, str(p), p.parent)

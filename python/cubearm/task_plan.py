@@ -235,14 +235,14 @@ def plan_task(robot: Robot | None, task: Task, **planner: Any) -> Plan:
     result.collision = check_collisions(traj, env, margin)
     result.timings["collision_s"] = time.perf_counter() - t2
     if not result.collision.ok and task.collision_check == "error":
-        c = result.collision
-        assert c.t is not None and c.q is not None
-        seg = int(np.searchsorted(traj.via_times, c.t, side="right"))
+        first = result.collision
+        assert first.t is not None and first.q is not None
+        seg = int(np.searchsorted(traj.via_times, first.t, side="right"))
         seg = min(max(seg, 1), len(vias) - 1)
         raise TrajectoryCollisionError(
-            f"the trajectory collides at t = {c.t:.4f} s (between via-points {seg - 1} and {seg}): {c.pair} "
-            f"(margin {1e3 * margin:g} mm, q = {np.degrees(c.q).round(2).tolist()} deg)",
-            t=c.t, pair=c.pair, q=c.q, plan=result)
+            f"the trajectory collides at t = {first.t:.4f} s (between via-points {seg - 1} and {seg}): {first.pair} "
+            f"(margin {1e3 * margin:g} mm, q = {np.degrees(first.q).round(2).tolist()} deg)",
+            t=first.t, pair=first.pair, q=first.q, plan=result)
     return result
 
 

@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import _native
+from . import _bounds, _native
 from ._io import write_atomic
 from .errors import InputError
 from .limits import LIMIT_KEYS, Limits
@@ -104,6 +104,7 @@ class Trajectory:
         """Dense check at ``rate_hz``: the largest ratio to every limit (<= 1 passes), joint by
         joint for velocity, acceleration, jerk and position (position: distance from the range's
         centre over its half-width), and the full current (with |torque|) over its limit."""
+        _bounds.samples("rate_hz", rate_hz, self.duration, joints=self.via_points.shape[1])
         lim = self.current_limit if self.current_limit is not None else 1e9
         d = dict(_native.spline_dense_check(self.robot._r, self._s, self.limits.native(), lim, float(rate_hz)))
         if self.current_limit is None:
@@ -121,6 +122,7 @@ class Trajectory:
     def to_csv(self, path: str, rate_hz: float = 100.0) -> None:
         """Writes time, q, qd, qdd, qddd of every joint and the predicted current, sampled at
         ``rate_hz``, SI units; written whole or not at all."""
+        _bounds.samples("rate_hz", rate_hz, self.duration, joints=1, cap=_bounds.MAX_CSV_ROWS)
         t = np.arange(0.0, self.duration, 1.0 / rate_hz)
         t = np.append(t, self.duration)
         q, qd, qdd, qddd = self.sample(t)
@@ -161,7 +163,7 @@ class Trajectory:
                        limits=Limits.from_robot(r, d["limits"]), current_limit=s["current_limit"],
                        kT=s["kT"], kJ=s["kJ"], abs_torque=s.get("abs_torque", True),
                        objective=d.get("objective", float("nan")), stats=d.get("stats", {}))
-        except (KeyError, TypeError, ValueError) as e:
+        except (KeyError, TypeError, ValueError, AttributeError) as e:
             if isinstance(e, InputError):
                 raise
             raise InputError(f"trajectory JSON: malformed ({type(e).__name__}: {e})") from None

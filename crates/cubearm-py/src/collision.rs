@@ -207,35 +207,41 @@ impl PyCollisionModel {
 
     /// The options as a dict.
     fn options<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let o = self.inner.options();
-        let d = PyDict::new(py);
-        d.set_item("skip_adjacent", o.skip_adjacent)?;
-        d.set_item("skip_unreachable", o.skip_unreachable)?;
-        d.set_item("skip_base_vs_environment", o.skip_base_vs_environment)?;
-        d.set_item("limit_padding", o.limit_padding)?;
-        d.set_item("min_clearance", o.min_clearance)?;
-        Ok(d)
+        guard(py, || {
+            let o = self.inner.options();
+            let d = PyDict::new(py);
+            d.set_item("skip_adjacent", o.skip_adjacent)?;
+            d.set_item("skip_unreachable", o.skip_unreachable)?;
+            d.set_item("skip_base_vs_environment", o.skip_base_vs_environment)?;
+            d.set_item("limit_padding", o.limit_padding)?;
+            d.set_item("min_clearance", o.min_clearance)?;
+            Ok(d)
+        })
     }
 
     /// Every robot box as (body, index), base first then links 1 to 6.
-    fn box_ids(&self) -> Vec<Named> {
-        self.inner.box_ids().map(named).collect()
+    fn box_ids(&self, py: Python<'_>) -> PyResult<Vec<Named>> {
+        guard(py, || Ok(self.inner.box_ids().map(named).collect()))
     }
 
     /// The tested pairs: (a body, a index, b body, b index).
-    fn pairs(&self) -> Vec<(&'static str, usize, &'static str, usize)> {
-        self.inner
-            .pairs()
-            .iter()
-            .map(|p| {
-                (
-                    body_name(p.a.body),
-                    p.a.index,
-                    body_name(p.b.body),
-                    p.b.index,
-                )
+    fn pairs(&self, py: Python<'_>) -> PyResult<Vec<(&'static str, usize, &'static str, usize)>> {
+        guard(py, || {
+            Ok({
+                self.inner
+                    .pairs()
+                    .iter()
+                    .map(|p| {
+                        (
+                            body_name(p.a.body),
+                            p.a.index,
+                            body_name(p.b.body),
+                            p.b.index,
+                        )
+                    })
+                    .collect()
             })
-            .collect()
+        })
     }
 
     /// The skipped pairs: (a body, a index, b body, b index, reason, clearance m or None),
@@ -243,33 +249,42 @@ impl PyCollisionModel {
     #[allow(clippy::type_complexity)]
     fn skipped(
         &self,
-    ) -> Vec<(
-        &'static str,
-        usize,
-        &'static str,
-        usize,
-        &'static str,
-        Option<f64>,
-    )> {
-        self.inner
-            .skipped()
-            .iter()
-            .map(|s| {
-                let (reason, clearance) = match s.reason {
-                    SkipReason::SameBody => ("same_body", None),
-                    SkipReason::Adjacent => ("adjacent", None),
-                    SkipReason::Unreachable { clearance } => ("unreachable", Some(clearance)),
-                };
-                (
-                    body_name(s.pair.a.body),
-                    s.pair.a.index,
-                    body_name(s.pair.b.body),
-                    s.pair.b.index,
-                    reason,
-                    clearance,
-                )
+        py: Python<'_>,
+    ) -> PyResult<
+        Vec<(
+            &'static str,
+            usize,
+            &'static str,
+            usize,
+            &'static str,
+            Option<f64>,
+        )>,
+    > {
+        guard(py, || {
+            Ok({
+                self.inner
+                    .skipped()
+                    .iter()
+                    .map(|s| {
+                        let (reason, clearance) = match s.reason {
+                            SkipReason::SameBody => ("same_body", None),
+                            SkipReason::Adjacent => ("adjacent", None),
+                            SkipReason::Unreachable { clearance } => {
+                                ("unreachable", Some(clearance))
+                            }
+                        };
+                        (
+                            body_name(s.pair.a.body),
+                            s.pair.a.index,
+                            body_name(s.pair.b.body),
+                            s.pair.b.index,
+                            reason,
+                            clearance,
+                        )
+                    })
+                    .collect()
             })
-            .collect()
+        })
     }
 
     /// Whether each configuration collides: q (6,) -> bool; q (n, 6) -> (n,) bool array.
@@ -400,15 +415,29 @@ impl PyCollisionModel {
     /// The sampling step (s) of trajectory checks for velocity bounds `v_max` (rad/s) and
     /// `margin` (m, > 0).
     fn trajectory_step(&self, py: Python<'_>, v_max: [f64; DOF], margin: f64) -> PyResult<f64> {
-        self.inner
-            .trajectory_step(&v_max, margin)
-            .map_err(|e| to_py(py, e.into()))
+        guard(py, || {
+            self.inner
+                .trajectory_step(&v_max, margin)
+                .map_err(|e| to_py(py, e.into()))
+        })
     }
 
     /// Upper bound of the speed of any box point (m/s) when each joint moves at most at
     /// `v_max` (rad/s).
-    fn max_point_speed(&self, v_max: [f64; DOF]) -> f64 {
-        self.inner.max_point_speed(&v_max)
+    fn max_point_speed(&self, py: Python<'_>, v_max: [f64; DOF]) -> PyResult<f64> {
+        guard(py, || {
+            if let Some((j, v)) = v_max
+                .iter()
+                .enumerate()
+                .find(|(_, v)| !(v.is_finite() && **v >= 0.0))
+            {
+                return Err(input(
+                    py,
+                    format!("v_max[{j}] must be finite and >= 0 rad/s, got {v}"),
+                ));
+            }
+            Ok(self.inner.max_point_speed(&v_max))
+        })
     }
 
     /// The first collision along a planned spline, checked with the core's bound-based step.
@@ -463,13 +492,17 @@ impl PyCollisionModel {
         })
     }
 
-    fn __repr__(&self) -> String {
-        format!(
-            "CollisionModel({} boxes, {} tested pairs, {} skipped)",
-            self.inner.num_boxes(),
-            self.inner.pairs().len(),
-            self.inner.skipped().len()
-        )
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        guard(py, || {
+            Ok({
+                format!(
+                    "CollisionModel({} boxes, {} tested pairs, {} skipped)",
+                    self.inner.num_boxes(),
+                    self.inner.pairs().len(),
+                    self.inner.skipped().len()
+                )
+            })
+        })
     }
 }
 

@@ -13,6 +13,9 @@ use numpy::{PyArray1, PyArray2, PyArrayDyn, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+/// The most control cycles one simulated run records (about 0.3 GB of signals; 4.5 h at 16.4 ms).
+const MAX_CYCLES: f64 = 1e6;
+
 /// Reads one signal of a joint's samples.
 type Field = fn(&cubearm::control::JointSamples) -> &Vec<f64>;
 
@@ -28,8 +31,10 @@ fn design_gains(py: Python<'_>, period: f64, poles: [f64; 2]) -> PyResult<([f64;
 
 /// Runs the discrete controller against a simulated plant ("ideal" or "powercube") tracking the
 /// spline, for t_end s; returns the time-stamped signals as arrays (rows = cycles, cols = joints).
+/// `current_error` (mean A, amplitude A) is the simulated model error of the measured current
+/// (None: the paper's, [`PowerCubeConfig::paper`]).
 #[pyfunction]
-#[pyo3(signature = (robot, spline, plant, t_end, period, poles, initial_offset, seed, saturation, adapt_period, clean))]
+#[pyo3(signature = (robot, spline, plant, t_end, period, poles, initial_offset, seed, saturation, adapt_period, clean, current_error = None))]
 #[allow(clippy::too_many_arguments)]
 fn simulate<'py>(
     py: Python<'py>,
@@ -44,10 +49,39 @@ fn simulate<'py>(
     saturation: bool,
     adapt_period: bool,
     clean: bool,
+    current_error: Option<(f64, f64)>,
 ) -> PyResult<Bound<'py, PyDict>> {
     guard(py, || {
         if initial_offset.iter().any(|v| !v.is_finite()) {
             return Err(input(py, "initial_offset must be finite".into()));
+        }
+        // bounded work and memory: the ranges of cubearm._bounds (DURATION_S, PERIOD_S) and at
+        // most MAX_CYCLES recorded cycles
+        if !(t_end.is_finite() && (0.0..=86_400.0).contains(&t_end)) {
+            return Err(input(
+                py,
+                format!("t_end must be a finite number in [0, 86400] s, got {t_end}"),
+            ));
+        }
+        if !(period.is_finite() && (1e-4..=1.0).contains(&period)) {
+            return Err(input(
+                py,
+                format!("period must be a finite number in [0.0001, 1] s, got {period}"),
+            ));
+        }
+        if t_end / period.min(cubearm::plant::PAPER_PERIOD) > MAX_CYCLES {
+            return Err(input(
+                py,
+                format!("t_end = {t_end} s at a period of {period} s is more than {MAX_CYCLES:.0e} cycles"),
+            ));
+        }
+        if let Some((mean, amplitude)) = current_error {
+            if !(mean.is_finite() && amplitude.is_finite() && amplitude >= 0.0) {
+                return Err(input(
+                    py,
+                    format!("current_error: expected a finite mean and amplitude >= 0 A, got ({mean}, {amplitude})"),
+                ));
+            }
         }
         let r = &robot.inner;
         let gains = core_design(period, poles).map_err(|e| to_py(py, e))?;
@@ -84,6 +118,10 @@ fn simulate<'py>(
                     };
                     if clean {
                         c.bus = timing;
+                    }
+                    if let Some((mean, amplitude)) = current_error {
+                        c.current_error_mean = mean;
+                        c.current_error_amplitude = amplitude;
                     }
                     Box::new(PowerCubePlant::new(r, c)?)
                 }
@@ -149,7 +187,12 @@ fn motor_currents<'py>(
         let (v, bv) = joint_rows(py, "qd", &qd)?;
         let (t, bt) = joint_rows(py, "tau", &tau)?;
         same_rows(py, &["qd", "tau"], &[(v.len(), bv), (t.len(), bt)])?;
-        let mut act: Vec<_> = robot.inner.joints.iter().map(|j| j.actuator.clone()).collect();
+        let mut act: Vec<_> = robot
+            .inner
+            .joints
+            .iter()
+            .map(|j| j.actuator.clone())
+            .collect();
         for (name, values) in [("igap", igap), ("kb", kb), ("km", km)] {
             let Some(values) = values else { continue };
             for (j, &x) in values.iter().enumerate() {
@@ -252,6 +295,13 @@ impl PyPowerCubeArm {
         t: f64,
     ) -> PyResult<([f64; DOF], [f64; DOF], [f64; DOF])> {
         guard(py, || {
+            // 1 ms steps: bound the work of one call as cubearm._bounds.DURATION_S bounds a run
+            if !(t.is_finite() && (0.0..=86_400.0).contains(&t)) {
+                return Err(input(
+                    py,
+                    format!("t must be a finite time in [0, 86400] s, got {t}"),
+                ));
+            }
             let (q, qd) = self.plant.advance(t).map_err(|e| to_py(py, e))?;
             let tau = self.plant.torque();
             let r = self.plant.robot();
@@ -271,7 +321,7 @@ impl PyPowerCubeArm {
 
     /// The plant's time, s.
     #[getter]
-    fn time(&self) -> f64 {
-        self.plant.time()
+    fn time(&self, py: Python<'_>) -> PyResult<f64> {
+        guard(py, || Ok(self.plant.time()))
     }
 }

@@ -102,75 +102,84 @@ impl PyRobot {
 
     /// Everything in the robot, SI units, as plain Python data.
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let r = &self.inner;
-        let d = PyDict::new(py);
-        d.set_item("name", &r.name)?;
-        d.set_item("description", &r.description)?;
-        d.set_item("gravity", vec3(&r.gravity))?;
-        let joints = PyList::empty(py);
-        for j in &r.joints {
-            let jd = PyDict::new(py);
-            jd.set_item("name", &j.name)?;
-            jd.set_item("alpha", j.mdh.alpha)?;
-            jd.set_item("a", j.mdh.a)?;
-            jd.set_item("d", j.mdh.d)?;
-            jd.set_item("theta_offset", j.mdh.theta_offset)?;
-            jd.set_item("q_min", j.q_min)?;
-            jd.set_item("q_max", j.q_max)?;
-            let a = &j.actuator;
-            let ad = PyDict::new(py);
-            ad.set_item("module", &a.module)?;
-            ad.set_item("max_velocity", a.max_velocity)?;
-            ad.set_item("max_acceleration", a.max_acceleration)?;
-            ad.set_item("max_jerk", a.max_jerk)?;
-            ad.set_item("max_current", a.max_current)?;
-            ad.set_item("max_torque", a.max_torque)?;
-            ad.set_item("gear_ratio", a.gear_ratio)?;
-            ad.set_item("igap", a.igap)?;
-            ad.set_item("kb", a.kb)?;
-            ad.set_item("km", a.km)?;
-            jd.set_item("actuator", ad)?;
-            jd.set_item("link", inertial_dict(py, &j.link)?)?;
-            let fd = PyDict::new(py);
-            fd.set_item("viscous", j.friction.viscous)?;
-            fd.set_item("coulomb", j.friction.coulomb)?;
-            jd.set_item("friction", fd)?;
-            jd.set_item("boxes", boxes_list(py, &j.boxes)?)?;
-            joints.append(jd)?;
-        }
-        d.set_item("joints", joints)?;
-        match &r.payload {
-            Some(p) => d.set_item("payload", inertial_dict(py, p)?)?,
-            None => d.set_item("payload", py.None())?,
-        }
-        d.set_item("base_boxes", boxes_list(py, &r.base_boxes)?)?;
-        Ok(d)
+        guard(py, || {
+            let r = &self.inner;
+            let d = PyDict::new(py);
+            d.set_item("name", &r.name)?;
+            d.set_item("description", &r.description)?;
+            d.set_item("gravity", vec3(&r.gravity))?;
+            let joints = PyList::empty(py);
+            for j in &r.joints {
+                let jd = PyDict::new(py);
+                jd.set_item("name", &j.name)?;
+                jd.set_item("alpha", j.mdh.alpha)?;
+                jd.set_item("a", j.mdh.a)?;
+                jd.set_item("d", j.mdh.d)?;
+                jd.set_item("theta_offset", j.mdh.theta_offset)?;
+                jd.set_item("q_min", j.q_min)?;
+                jd.set_item("q_max", j.q_max)?;
+                let a = &j.actuator;
+                let ad = PyDict::new(py);
+                ad.set_item("module", &a.module)?;
+                ad.set_item("max_velocity", a.max_velocity)?;
+                ad.set_item("max_acceleration", a.max_acceleration)?;
+                ad.set_item("max_jerk", a.max_jerk)?;
+                ad.set_item("max_current", a.max_current)?;
+                ad.set_item("max_torque", a.max_torque)?;
+                ad.set_item("gear_ratio", a.gear_ratio)?;
+                ad.set_item("igap", a.igap)?;
+                ad.set_item("kb", a.kb)?;
+                ad.set_item("km", a.km)?;
+                jd.set_item("actuator", ad)?;
+                jd.set_item("link", inertial_dict(py, &j.link)?)?;
+                let fd = PyDict::new(py);
+                fd.set_item("viscous", j.friction.viscous)?;
+                fd.set_item("coulomb", j.friction.coulomb)?;
+                jd.set_item("friction", fd)?;
+                jd.set_item("boxes", boxes_list(py, &j.boxes)?)?;
+                joints.append(jd)?;
+            }
+            d.set_item("joints", joints)?;
+            match &r.payload {
+                Some(p) => d.set_item("payload", inertial_dict(py, p)?)?,
+                None => d.set_item("payload", py.None())?,
+            }
+            d.set_item("base_boxes", boxes_list(py, &r.base_boxes)?)?;
+            Ok(d)
+        })
     }
 
-    fn __repr__(&self) -> String {
-        format!("Robot({:?}: {})", self.inner.name, self.inner.description)
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        guard(py, || {
+            Ok(format!(
+                "Robot({:?}: {})",
+                self.inner.name, self.inner.description
+            ))
+        })
     }
 }
 
 /// Names of the built-in robot files.
 #[pyfunction]
-fn builtin_robot_names() -> Vec<&'static str> {
-    builtin_names().to_vec()
+fn builtin_robot_names(py: Python<'_>) -> PyResult<Vec<&'static str>> {
+    guard(py, || Ok(builtin_names().to_vec()))
 }
 
 /// The TOML text of a built-in robot file.
 #[pyfunction]
 fn builtin_robot_toml(py: Python<'_>, name: &str) -> PyResult<&'static str> {
-    builtin_toml(name).ok_or_else(|| {
-        crate::errors::py_error(
-            py,
-            "ModelError",
-            format!(
-                "no built-in robot {name:?}; there are {:?}",
-                builtin_names()
-            ),
-            &[("origin", "builtin".into()), ("key", "name".into())],
-        )
+    guard(py, || {
+        builtin_toml(name).ok_or_else(|| {
+            crate::errors::py_error(
+                py,
+                "ModelError",
+                format!(
+                    "no built-in robot {name:?}; there are {:?}",
+                    builtin_names()
+                ),
+                &[("origin", "builtin".into()), ("key", "name".into())],
+            )
+        })
     })
 }
 

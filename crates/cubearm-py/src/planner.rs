@@ -78,6 +78,13 @@ impl PyPlanProblem {
     ) -> PyResult<Self> {
         guard(py, || {
             let via = via_matrix(py, &via_points)?;
+            // the work per evaluation grows with it: the same range as cubearm._bounds.DENSE_SAMPLES
+            if !(2..=1000).contains(&dense_samples) {
+                return Err(input(
+                    py,
+                    format!("dense_samples must be in 2..1000 samples per interval, got {dense_samples}"),
+                ));
+            }
             let mode = match (current_limit, current_mode) {
                 (None, _) => CurrentMode::Off,
                 (Some(_), "candidates") => CurrentMode::Candidates,
@@ -107,26 +114,28 @@ impl PyPlanProblem {
 
     /// Number of variables (intervals), m + 2.
     #[getter]
-    fn n_vars(&self) -> usize {
-        self.inner.n_vars()
+    fn n_vars(&self, py: Python<'_>) -> PyResult<usize> {
+        guard(py, || Ok(self.inner.n_vars()))
     }
 
     /// Row ranges of the constraint families: {family: (start, stop)}; rows of the kinematic
     /// families are joint-major (joint j, interval i) -> j * intervals + i (position: two rows,
     /// min then max, per joint and interval).
     fn layout<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let l = self.inner.layout();
-        let d = PyDict::new(py);
-        for (k, r) in [
-            ("velocity", &l.velocity),
-            ("acceleration", &l.acceleration),
-            ("jerk", &l.jerk),
-            ("position", &l.position),
-            ("current", &l.current),
-        ] {
-            d.set_item(k, (r.start, r.end))?;
-        }
-        Ok(d)
+        guard(py, || {
+            let l = self.inner.layout();
+            let d = PyDict::new(py);
+            for (k, r) in [
+                ("velocity", &l.velocity),
+                ("acceleration", &l.acceleration),
+                ("jerk", &l.jerk),
+                ("position", &l.position),
+                ("current", &l.current),
+            ] {
+                d.set_item(k, (r.start, r.end))?;
+            }
+            Ok(d)
+        })
     }
 
     /// Objective, gradient (m + 2,), constraints g >= 0 (rows,), Jacobian (rows, m + 2) at h (s).
@@ -155,20 +164,28 @@ impl PyPlanProblem {
     }
 
     /// After `evaluate`: per interval (t* s, kind, current at t* A) of the current rows.
-    fn t_star(&self) -> Vec<(f64, String, f64)> {
-        let sc = self.inner.current_scratch();
-        sc.t_star()
-            .iter()
-            .zip(sc.currents())
-            .map(|(c, i)| (c.t, kind_name(c.kind), *i))
-            .collect()
+    fn t_star(&self, py: Python<'_>) -> PyResult<Vec<(f64, String, f64)>> {
+        guard(py, || {
+            Ok({
+                let sc = self.inner.current_scratch();
+                sc.t_star()
+                    .iter()
+                    .zip(sc.currents())
+                    .map(|(c, i)| (c.t, kind_name(c.kind), *i))
+                    .collect()
+            })
+        })
     }
 
     /// The spline at the last evaluated h.
-    fn spline(&self) -> PySpline {
-        PySpline {
-            inner: self.inner.spline().clone(),
-        }
+    fn spline(&self, py: Python<'_>) -> PyResult<PySpline> {
+        guard(py, || {
+            Ok({
+                PySpline {
+                    inner: self.inner.spline().clone(),
+                }
+            })
+        })
     }
 }
 
@@ -238,6 +255,9 @@ fn spline_current<'py>(
     })
 }
 
+/// The most joint-samples one dense check may take (as `cubearm._bounds.MAX_JOINT_SAMPLES`).
+const MAX_JOINT_SAMPLES: f64 = 2e7;
+
 /// Dense check at rate_hz: the largest ratio of every quantity to its limit, per joint.
 #[pyfunction]
 fn spline_dense_check<'py>(
@@ -249,6 +269,23 @@ fn spline_dense_check<'py>(
     rate_hz: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
     guard(py, || {
+        // bounded work (the core samples the whole spline at once): the ranges of cubearm._bounds
+        if !(rate_hz.is_finite() && (1.0..=1e5).contains(&rate_hz)) {
+            return Err(input(
+                py,
+                format!("rate_hz must be a finite number in [1, 100000] Hz, got {rate_hz}"),
+            ));
+        }
+        let samples = spline.inner.duration() * rate_hz * DOF as f64;
+        if samples > MAX_JOINT_SAMPLES {
+            return Err(input(
+                py,
+                format!(
+                    "rate_hz = {rate_hz} Hz over {} s gives {samples:.3e} joint-samples, more than the {MAX_JOINT_SAMPLES:.0e} one check may take",
+                    spline.inner.duration()
+                ),
+            ));
+        }
         let l = limits(&robot.inner, &limits_si, current_limit).map_err(|e| to_py(py, e))?;
         let rep = py
             .detach(|| dense_check(&spline.inner, &l, rate_hz, &robot.inner))

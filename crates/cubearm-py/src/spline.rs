@@ -66,37 +66,39 @@ impl PySpline {
 
     /// Knot times, s, (m + 3,).
     #[getter]
-    fn knot_times(&self) -> Vec<f64> {
-        self.inner.knot_times().to_vec()
+    fn knot_times(&self, py: Python<'_>) -> PyResult<Vec<f64>> {
+        guard(py, || Ok(self.inner.knot_times().to_vec()))
     }
 
     /// Interval lengths, s, (m + 2,).
     #[getter]
-    fn h(&self) -> Vec<f64> {
-        self.inner.h().to_vec()
+    fn h(&self, py: Python<'_>) -> PyResult<Vec<f64>> {
+        guard(py, || Ok(self.inner.h().to_vec()))
     }
 
     /// Total duration, s.
     #[getter]
-    fn duration(&self) -> f64 {
-        self.inner.duration()
+    fn duration(&self, py: Python<'_>) -> PyResult<f64> {
+        guard(py, || Ok(self.inner.duration()))
     }
 
     /// Knot positions (virtual knots included), rad, (m + 3, 6).
     #[getter]
-    fn knot_positions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
-        matrix_out(py, self.inner.knot_positions())
+    fn knot_positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        guard(py, || Ok(matrix_out(py, self.inner.knot_positions())))
     }
 
     /// Knot accelerations, rad/s^2, (m + 3, 6).
     #[getter]
-    fn knot_accelerations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
-        matrix_out(py, self.inner.knot_accelerations())
+    fn knot_accelerations<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        guard(py, || Ok(matrix_out(py, self.inner.knot_accelerations())))
     }
 
     /// Integrated squared jerk of each joint, rad^2/s^5.
-    fn squared_jerk(&self) -> Vec<f64> {
-        (0..DOF).map(|j| self.inner.squared_jerk(j)).collect()
+    fn squared_jerk(&self, py: Python<'_>) -> PyResult<Vec<f64>> {
+        guard(py, || {
+            Ok((0..DOF).map(|j| self.inner.squared_jerk(j)).collect())
+        })
     }
 
     /// Position, velocity, acceleration and jerk at times `t` (s, (k,)), each (k, 6). Times

@@ -390,7 +390,7 @@ class PowerCubeBus:
 
     def read_state(self, module: int) -> State:
         """ACT_STATE as :class:`State` flags."""
-        return State(self.get_param(module, Param.ACT_STATE))
+        return State(int(self.get_param(module, Param.ACT_STATE)))
 
     def read_states(self, modules: Sequence[int]) -> list[State]:
         """ACT_STATE of several modules at once (pipelined, :meth:`transact_many`)."""
@@ -399,7 +399,7 @@ class PowerCubeBus:
         for m, r in zip(modules, rs):
             assert r is not None  # strict: a missing reply raised
             try:
-                out.append(State(P.decode_param(Param.ACT_STATE, r.data)))
+                out.append(State(P.decode_u32(r.data)))
             except ValueError as e:
                 raise ModuleError(m, f"bad reply to GET ACT_STATE: {e}") from None
         return out

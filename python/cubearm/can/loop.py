@@ -323,10 +323,11 @@ def run_on_bus(
     dry = driver.dry_run
     if dry and period is None:
         period = 0.0164
+    ref_fn: Reference
     if traj is not None:
-        ref_fn: Reference = lambda t: traj.sample(t)[:3]  # noqa: E731
-        check_ref = False
+        ref_fn, check_ref = (lambda t: traj.sample(t)[:3]), False
     else:
+        assert not isinstance(reference, Trajectory)
         ref_fn, check_ref = reference, True
 
     rec: dict[str, list[Any]] = {k: [] for k in ("t_cycle", "t_cmd", "t_meas", "q", "qd", "q_ref", "qd_ref", "u", "acc", "target", "state")}
@@ -338,7 +339,7 @@ def run_on_bus(
     stop_reason = "completed"
     completed = False
 
-    def secs(t_ns: int | float) -> float:
+    def secs(t_ns: Any) -> float:
         return (t_ns - t0) * 1e-9
 
     def reference_at(j: int, t: float) -> tuple[Array, Array, Array]:
@@ -469,12 +470,12 @@ def run_on_bus(
                         else:
                             guard.set_ramp_acceleration(j, acc)
                             pos, st = guard.move_ramp_extended_target(j, target, position=q_m[j])
-                        r = driver.last_reply
-                        assert r is not None
-                        row_cmd[j] = secs(r.t_sent_ns)
+                        last = driver.last_reply
+                        assert last is not None
+                        row_cmd[j] = secs(last.t_sent_ns)
                         row_u[j], row_tgt[j], row_acc[j] = u, target, acc
                         row_state[j] = int(st)
-                        measured(j, pos, r.t_recv_ns, u)
+                        measured(j, pos, last.t_recv_ns, u)
                         if state_poll == "all":
                             poll_state(j)
                 if state_poll == "round-robin":
@@ -487,8 +488,8 @@ def run_on_bus(
                 rec["qd"].append(qd_e.copy())
                 qr_rows, qdr_rows = np.zeros(n), np.zeros(n)
                 for j, t in enumerate(tm):
-                    r = _ref(ref_fn, float(t))
-                    qr_rows[j], qdr_rows[j] = r[0][j], r[1][j]
+                    rj = _ref(ref_fn, float(t))
+                    qr_rows[j], qdr_rows[j] = rj[0][j], rj[1][j]
                 rec["q_ref"].append(qr_rows)
                 rec["qd_ref"].append(qdr_rows)
                 rec["u"].append(row_u)

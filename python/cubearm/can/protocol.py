@@ -27,6 +27,7 @@ import math
 import struct
 from dataclasses import dataclass
 from enum import IntEnum, IntFlag
+from typing import Any
 
 from ..errors import InputError
 
@@ -381,7 +382,7 @@ def ack(module: int, request: bytes | Frame) -> Frame:
     return Frame(ACK_BASE + _module(module), bytes([data[0], data[1], ACK_FILLER]))
 
 
-def param_reply(module: int, param: Param, value: float) -> Frame:
+def param_reply(module: int, param: Param, value: Any) -> Frame:
     """The reply to GET ``param``: ``[0x0A, par, data]`` in the parameter's type (DLC 6; DLC 4
     for a u16; DLC 8 for ACT_FPOSSTATEDIO, where ``value`` is a (pos, state, dio) tuple)."""
     p = Param(param)
@@ -394,7 +395,8 @@ def param_reply(module: int, param: Param, value: float) -> Frame:
     elif kind == "u16":
         body = struct.pack("<H", int(value) & 0xFFFF)
     else:
-        pos, state, dio = value  # type: ignore[misc]
+        assert isinstance(value, tuple), f"{p.name}: expected (pos, state, dio)"
+        pos, state, dio = value
         body = _f32(p.name, pos) + bytes([int(state) & 0xFF, int(dio) & 0xFF])
     return Frame(ACK_BASE + _module(module), head + body)
 

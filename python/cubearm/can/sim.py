@@ -61,7 +61,7 @@ if TYPE_CHECKING:
 PAPER_CYCLE = 0.0164
 """The paper's cycle time with six modules and three round trips each, s."""
 
-S = SimpleNamespace(**{f.name: int(f.value) for f in State})
+S = SimpleNamespace(**{str(f.name): int(f.value) for f in State})
 """State bits as plain ints (IntFlag arithmetic is slow in the event loop)."""
 _MOTION_FLAGS = S.MOTION | S.RAMP_ACC | S.RAMP_STEADY | S.RAMP_DEC | S.RAMP_END
 _FAULT_FLAGS = S.ERROR | S.HALTED | S.POWERFAULT
@@ -696,19 +696,19 @@ class SimulatedArm:
             return
         if kind != "f32":
             return
-        v = P.decode_f32(d)
+        x = P.decode_f32(d)
         if p == Param.ACT_FRAMPVEL:
-            m.ramp_vel = min(abs(v), m.max_vel)
+            m.ramp_vel = min(abs(x), m.max_vel)
         elif p == Param.ACT_FRAMPACC:
-            m.ramp_acc = min(abs(v), m.max_acc)
+            m.ramp_acc = min(abs(x), m.max_acc)
         elif p == Param.ACT_FMINPOS:
-            m.min_pos = v
+            m.min_pos = x
         elif p == Param.ACT_FMAXPOS:
-            m.max_pos = v
+            m.max_pos = x
         elif p == Param.ACT_FMAXVEL:
-            m.max_vel = min(abs(v), P.to_f32(self.robot.actuator("max_velocity")[m.joint]))
+            m.max_vel = min(abs(x), P.to_f32(self.robot.actuator("max_velocity")[m.joint]))
         elif p == Param.ACT_FMAXACC:
-            m.max_acc = min(abs(v), P.to_f32(self.robot.actuator("max_acceleration")[m.joint]))
+            m.max_acc = min(abs(x), P.to_f32(self.robot.actuator("max_acceleration")[m.joint]))
 
     def _motion(self, t: int, m: SimModule, mo: Motion, value: float, ms: int) -> None:
         if m.state & _FAULT_FLAGS:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import io
 from pathlib import Path
-from typing import Sequence
+from typing import Any, Sequence, cast
 
 import matplotlib
 
@@ -38,7 +38,7 @@ def fig1(robot: Robot, q: ArrayLike, path: str | Path, env: Box | Sequence[Box] 
     boxes = robot.boxes(qa)
     corners = boxes.vertices()
     env_boxes = environment(env)
-    hits = robot.collisions(qa, env_boxes, margin)
+    hits = cast("list[Any]", robot.collisions(qa, env_boxes, margin))  # one configuration: one list
     hit_robot = {(c.a_body, c.a_index) for c in hits} | {(c.b_body, c.b_index) for c in hits if c.b_body != "env"}
     hit_env = {c.b_index for c in hits if c.b_body == "env"}
 

@@ -33,7 +33,10 @@ pub use inertia_range::joint_inertia_range;
 pub use integrator::Integrator;
 pub use motor_current::{current_limited_torque, module_current, motor_current};
 pub use powercube::PowerCubePlant;
-pub use powercube_config::{PowerCubeConfig, DYNAMICS_REFRESH, STEP};
+pub use powercube_config::{
+    PowerCubeConfig, DYNAMICS_REFRESH, PAPER_CURRENT_ERROR_AMPLITUDE, PAPER_CURRENT_ERROR_MEAN,
+    STEP,
+};
 pub use ramp::{RampCommand, RampGenerator, RampLimits, MIN_ACCELERATION, MIN_VELOCITY, REACH};
 pub use servo::{Servo, ServoGains, BANDWIDTH, DAMPING, INTEGRAL_RATIO};
 

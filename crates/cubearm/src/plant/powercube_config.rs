@@ -17,6 +17,14 @@ pub const STEP: f64 = 1e-3;
 /// 1e-4 rad against evaluating them every step (see the tests).
 pub const DYNAMICS_REFRESH: u32 = 2;
 
+/// Mean of the simulated error of the measured supply current, A: a simulation parameter chosen so
+/// that the error spans the paper's observation (V-D: "a variating shift between measured and
+/// computed currents", the largest positive difference "in the range of 5 A"), not a finding.
+pub const PAPER_CURRENT_ERROR_MEAN: f64 = 2.0;
+
+/// Amplitude of the simulated current error around its mean, A (so -1 A .. +5 A with the mean).
+pub const PAPER_CURRENT_ERROR_AMPLITUDE: f64 = 3.0;
+
 /// The settings of a [`super::PowerCubePlant`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct PowerCubeConfig {
@@ -66,8 +74,8 @@ impl PowerCubeConfig {
             velocity_step: ENCODER_STEP / bus.period(),
             min_velocity: MIN_VELOCITY,
             min_acceleration: MIN_ACCELERATION,
-            current_error_mean: 2.0,
-            current_error_amplitude: 3.0,
+            current_error_mean: PAPER_CURRENT_ERROR_MEAN,
+            current_error_amplitude: PAPER_CURRENT_ERROR_AMPLITUDE,
             seed,
         }
     }

@@ -1,0 +1,287 @@
+"""The native module's boundary: every function and method of ``cubearm._native`` (found by
+introspection, so a new entry point without a case here fails) takes bad input, NaN, infinities,
+huge values, wrong shapes, empty arrays, wrong types, and answers with a clean Python error, never
+a crash, a Rust panic (``PanicException``) or a foreign exception; and ``_native.pyi`` lists exactly
+what the module holds, with the same parameter names.
+
+The rules, per kind of bad value:
+
+* non-finite numbers (NaN, +-inf) where a number or an array of them goes: a ``CubearmError``;
+* an array of the wrong shape or an empty one: a ``CubearmError`` (an empty batch ``(0, 6)`` may
+  also give an empty result);
+* a wrong type (a string for a number, a list for an array, an int array, None, another object):
+  a ``CubearmError``, or the ``TypeError``/``OverflowError`` of PyO3's argument conversion, which
+  names the argument (a note "while processing 'q'"; the public API converts before it calls);
+* a huge finite value (1e300, 10**30): any of those, or a result; within the time of the call.
+"""
+
+from __future__ import annotations
+
+import ast
+import inspect
+import math
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+import pytest
+
+import cubearm
+from cubearm import _native
+from cubearm.errors import CubearmError
+
+R = _native.Robot.builtin("powercube6")
+Q = np.radians([10.0, -60.0, -90.0, 10.0, -30.0, 10.0])
+T = np.asarray(_native.fk(R, Q))
+VIA = np.radians([[10.0, -60.0, -90.0, 10.0, -30.0, 10.0], [20.0, -70.0, -80.0, 20.0, -20.0, 20.0]])
+_d = R.to_dict()["joints"]
+LIM = tuple([j["actuator"][k] for j in _d] for k in ("max_velocity", "max_acceleration", "max_jerk")) + (
+    [j["q_min"] for j in _d], [j["q_max"] for j in _d])
+ENV = (np.array([[2.0, 0.0, 0.0]]), np.eye(3)[None].copy(), np.array([[0.1, 0.1, 0.1]]))
+BOX = (np.zeros((1, 3)), np.eye(3)[None].copy(), np.full((1, 3), 0.1))
+
+
+def spline() -> Any:
+    return _native.Spline(VIA, [0.5, 0.5, 0.5])
+
+
+def problem() -> Any:
+    return _native.PlanProblem(R, VIA, LIM, 25.0, 10.0, 1.0, "candidates", 8, True)
+
+
+#: name -> (make the callable, valid arguments). Methods as "Class.method"; constructors as
+#: "Class"; properties are read once (no arguments to vary).
+CASES: dict[str, tuple[Callable[[], Callable[..., Any]], list[Any]]] = {
+    "builtin_robot_names": (lambda: _native.builtin_robot_names, []),
+    "builtin_robot_toml": (lambda: _native.builtin_robot_toml, ["powercube6"]),
+    "fk": (lambda: _native.fk, [R, Q]),
+    "link_poses": (lambda: _native.link_poses, [R, Q]),
+    "jacobian": (lambda: _native.jacobian, [R, Q]),
+    "ik": (lambda: _native.ik, [R, T]),
+    "ik_batch": (lambda: _native.ik_batch, [R, T[None].copy()]),
+    "ik_status": (lambda: _native.ik_status, [R, T]),
+    "ik_nearest": (lambda: _native.ik_nearest, [R, T, Q]),
+    "rnea": (lambda: _native.rnea, [R, Q, Q, Q]),
+    "gravity": (lambda: _native.gravity, [R, Q]),
+    "coriolis": (lambda: _native.coriolis, [R, Q, Q]),
+    "nonlinear_effects": (lambda: _native.nonlinear_effects, [R, Q, Q]),
+    "mass_matrix": (lambda: _native.mass_matrix, [R, Q]),
+    "forward_dynamics": (lambda: _native.forward_dynamics, [R, Q, Q, Q]),
+    "to_urdf": (lambda: _native.to_urdf, [R]),
+    "obb_intersect": (lambda: _native.obb_intersect, [*BOX, *BOX, 0.0]),
+    "spline_t_star": (lambda: _native.spline_t_star, [R, spline()]),
+    "spline_current": (lambda: _native.spline_current, [R, spline(), [0.1, 0.7], True]),
+    "spline_dense_check": (lambda: _native.spline_dense_check, [R, spline(), LIM, 25.0, 1000.0]),
+    "design_gains": (lambda: _native.design_gains, [0.0164, (-8.0, -10.0)]),
+    "simulate": (lambda: _native.simulate, [R, spline(), "ideal", 0.5, 0.0164, (-8.0, -10.0), [0.0] * 6, 0, False,
+                                            False, False, (2.0, 3.0)]),
+    "motor_currents": (lambda: _native.motor_currents, [R, Q, Q, [1.0] * 6, [0.05] * 6, [10.0] * 6]),
+    "Robot.builtin": (lambda: _native.Robot.builtin, ["powercube6"]),
+    "Robot.from_toml": (lambda: _native.Robot.from_toml, [_native.builtin_robot_toml("powercube6"), "x.toml"]),
+    "Robot.with_payload": (lambda: R.with_payload, [1.0, [0.0, 0.0, 0.05], np.eye(3).tolist()]),
+    "Robot.to_dict": (lambda: R.to_dict, []),
+    "Spline": (lambda: _native.Spline, [VIA, [0.5, 0.5, 0.5]]),
+    "Spline.sample": (lambda: spline().sample, [[0.0, 0.3, 2.0]]),
+    "Spline.squared_jerk": (lambda: spline().squared_jerk, []),
+    "CollisionModel": (lambda: _native.CollisionModel, [R, True, True, True, 0.05, 1e-4]),
+    "CollisionModel.options": (lambda: _native.CollisionModel(R).options, []),
+    "CollisionModel.box_ids": (lambda: _native.CollisionModel(R).box_ids, []),
+    "CollisionModel.pairs": (lambda: _native.CollisionModel(R).pairs, []),
+    "CollisionModel.skipped": (lambda: _native.CollisionModel(R).skipped, []),
+    "CollisionModel.check": (lambda: _native.CollisionModel(R).check, [Q, ENV, 0.001]),
+    "CollisionModel.collisions": (lambda: _native.CollisionModel(R).collisions, [Q, ENV, 0.001]),
+    "CollisionModel.boxes": (lambda: _native.CollisionModel(R).boxes, [Q]),
+    "CollisionModel.trajectory_step": (lambda: _native.CollisionModel(R).trajectory_step, [[1.0] * 6, 0.005]),
+    "CollisionModel.max_point_speed": (lambda: _native.CollisionModel(R).max_point_speed, [[1.0] * 6]),
+    "CollisionModel.first_collision_along_spline": (
+        lambda: _native.CollisionModel(R).first_collision_along_spline, [spline(), [1.0] * 6, ENV, 0.005]),
+    "PlanProblem": (lambda: _native.PlanProblem, [R, VIA, LIM, 25.0, 10.0, 1.0, "candidates", 8, True]),
+    "PlanProblem.layout": (lambda: problem().layout, []),
+    "PlanProblem.evaluate": (lambda: problem().evaluate, [[0.5, 0.5, 0.5]]),
+    "PlanProblem.t_star": (lambda: problem().t_star, []),
+    "PlanProblem.spline": (lambda: problem().spline, []),
+    "PowerCubeArm": (lambda: _native.PowerCubeArm, [R, Q.tolist(), 0, False]),
+    "PowerCubeArm.reset": (lambda: _native.PowerCubeArm(R, Q.tolist()).reset, [Q.tolist()]),
+    "PowerCubeArm.command_ramp": (lambda: _native.PowerCubeArm(R, Q.tolist()).command_ramp, [0, 0.3, 1.0, 1.0]),
+    "PowerCubeArm.advance": (lambda: _native.PowerCubeArm(R, Q.tolist()).advance, [0.05]),
+    "PowerCubeArm.set_points": (lambda: _native.PowerCubeArm(R, Q.tolist()).set_points, []),
+}
+#: Read-only properties: (make the object, names).
+PROPERTIES = {
+    "Spline": (spline, ["knot_times", "h", "duration", "knot_positions", "knot_accelerations"]),
+    "PlanProblem": (problem, ["n_vars"]),
+    "PowerCubeArm": (lambda: _native.PowerCubeArm(R, Q.tolist()), ["time"]),
+}
+
+
+def entry_points() -> set[str]:
+    """Every public function, class and method of the native module."""
+    out = set()
+    for name, obj in vars(_native).items():
+        if name.startswith("_"):
+            continue
+        if inspect.isclass(obj):
+            out.add(name)
+            for m, v in vars(obj).items():
+                if not m.startswith("_") and not inspect.isdatadescriptor(v):
+                    out.add(f"{name}.{m}")
+        elif callable(obj):
+            out.add(name)
+    return out
+
+
+def properties() -> set[str]:
+    out = set()
+    for name, obj in vars(_native).items():
+        if inspect.isclass(obj) and not name.startswith("_"):
+            out |= {f"{name}.{m}" for m, v in vars(obj).items() if not m.startswith("_") and inspect.isdatadescriptor(v)}
+    return out
+
+
+def test_every_entry_point_has_a_case() -> None:
+    have = set(CASES) - {"Robot"}
+    assert entry_points() - {"Robot"} == have, "add the new native entry points to CASES (and the stubs)"
+    assert properties() == {f"{c}.{p}" for c, (_, ps) in PROPERTIES.items() for p in ps}
+
+
+def bad_values(v: Any) -> list[tuple[str, Any]]:
+    """(kind, value) replacements for an argument whose valid value is ``v``."""
+    nan, inf = math.nan, math.inf
+    common: list[tuple[str, Any]] = [("none", None), ("type", object()), ("type", "nonsense")]
+    if isinstance(v, bool):
+        return common + [("type", 1.5)]
+    if isinstance(v, int):
+        return common + [("huge", 10**30), ("huge", 2**63), ("huge", -1), ("type", 1.5), ("type", nan)]
+    if isinstance(v, float):
+        return common + [("nonfinite", nan), ("nonfinite", inf), ("nonfinite", -inf), ("huge", 1e300),
+                         ("huge", -1e300), ("huge", 0.0), ("huge", -1.0)]
+    if isinstance(v, str):
+        return [("none", None), ("type", 1), ("huge", ""), ("huge", "nonsense"), ("huge", "x\x00y" * 1000)]
+    if isinstance(v, np.ndarray):
+        shapes = [v.shape[:-1] + (v.shape[-1] + 1,), (0,), v.shape + (1,)]
+        return common + [("nonfinite", np.full(v.shape, nan)), ("nonfinite", np.full(v.shape, inf)),
+                         ("huge", np.full(v.shape, 1e300)), ("type", v.tolist()), ("type", v.astype(np.int64)),
+                         ("type", v.astype(np.float32)), ("empty batch", np.zeros((0,) + v.shape[-2 if v.ndim > 1 and v.shape[-1] == 4 else -1:]))] + [
+                         ("shape", np.zeros(s)) for s in shapes]
+    if isinstance(v, (list, tuple)) and v and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v):
+        t = type(v)
+        return common + [("nonfinite", t([nan] * len(v))), ("nonfinite", t([inf] * len(v))),
+                         ("huge", t([1e300] * len(v))), ("length", t([1.0] * (len(v) + 1))), ("length", t()),
+                         ("type", t(["x"] * len(v)))]
+    if isinstance(v, (list, tuple)) and v:
+        # nested: vary the first element, keep the rest (limits, env, inertia rows)
+        out = common[:1] + [("type", 5)]
+        for kind, x in bad_values(v[0]):
+            out.append((kind, type(v)([x, *v[1:]])))
+        return out
+    return common  # native objects (robot, spline)
+
+
+def classify(f: Callable[..., Any], args: list[Any]) -> tuple[str, BaseException | None]:
+    try:
+        f(*args)
+    except CubearmError as e:
+        return "cubearm", e
+    except (TypeError, OverflowError, ValueError) as e:
+        # PyO3's argument conversion names the argument in a note ("while processing 'q'"), and
+        # its arity check in the message
+        named = any(n.startswith("while processing '") for n in getattr(e, "__notes__", []))
+        return ("extract" if named or "required positional argument" in str(e) else "foreign"), e
+    except KeyboardInterrupt:
+        raise
+    except BaseException as e:  # a PanicException is a BaseException
+        return "foreign", e
+    return "ok", None
+
+
+ALLOWED = {
+    "nonfinite": {"cubearm"},
+    "shape": {"cubearm", "extract"},
+    "empty batch": {"ok", "cubearm"},  # a batch of no items may be answered with no results
+    "length": {"ok", "cubearm", "extract"},  # a list of times may have any length
+    "type": {"cubearm", "extract"},
+    "none": {"ok", "cubearm", "extract"},  # PyO3 takes None only for an optional argument
+    "huge": {"ok", "cubearm", "extract"},
+}
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_bad_input_gives_a_clean_error(name: str) -> None:
+    make, args = CASES[name]
+    got, err = classify(make(), list(args))
+    assert got == "ok", f"{name} with valid arguments: {err!r}"
+    bad = []
+    for i, v in enumerate(args):
+        for kind, x in bad_values(v):
+            a = list(args)
+            a[i] = x
+            got, err = classify(make(), a)
+            if got not in ALLOWED[kind]:
+                bad.append(f"argument {i} {kind} {x!r:.60}: {got} {err!r:.200}")
+    # too few arguments: PyO3's own TypeError
+    if args:
+        got, err = classify(make(), list(args)[:-1])
+        if got not in ("extract", "ok"):  # ok: the last argument has a default
+            bad.append(f"too few arguments: {got} {err!r:.200}")
+    assert not bad, f"{name}:\n" + "\n".join(bad)
+
+
+@pytest.mark.parametrize("cls", sorted(PROPERTIES))
+def test_properties_read(cls: str) -> None:
+    make, names = PROPERTIES[cls]
+    obj = make()
+    for n in names:
+        getattr(obj, n)
+
+
+# -- the stubs ---------------------------------------------------------------------------------
+STUBS = Path(cubearm.__file__).with_name("_native.pyi")
+
+
+def stub_names() -> tuple[dict[str, list[str]], set[str]]:
+    """From _native.pyi: {function or Class.method: parameter names} and the property names."""
+    tree = ast.parse(STUBS.read_text(encoding="utf-8"))
+    funcs: dict[str, list[str]] = {}
+    props: set[str] = set()
+
+    def params(fn: ast.FunctionDef) -> list[str]:
+        a = fn.args
+        return [x.arg for x in a.posonlyargs + a.args + a.kwonlyargs if x.arg not in ("self", "cls")]
+
+    for node in tree.body:
+        if isinstance(node, ast.FunctionDef):
+            funcs[node.name] = params(node)
+        elif isinstance(node, ast.ClassDef):
+            funcs[node.name] = []
+            for m in node.body:
+                if isinstance(m, ast.FunctionDef):
+                    decos = {d.id for d in m.decorator_list if isinstance(d, ast.Name)}
+                    if "property" in decos:
+                        props.add(f"{node.name}.{m.name}")
+                    elif m.name == "__init__":
+                        funcs[node.name] = params(m)
+                    elif not m.name.startswith("_"):
+                        funcs[f"{node.name}.{m.name}"] = params(m)
+    return funcs, props
+
+
+def native_params(name: str) -> list[str] | None:
+    obj: Any = _native
+    for part in name.split("."):
+        obj = getattr(obj, part)
+    sig = getattr(obj, "__text_signature__", None)
+    if sig is None:
+        return None
+    return [p for p in inspect.signature(obj).parameters if p not in ("self", "cls", "$self", "$cls")]
+
+
+def test_stubs_list_exactly_the_native_module() -> None:
+    funcs, props = stub_names()
+    assert set(funcs) == entry_points(), (sorted(set(funcs) - entry_points()), sorted(entry_points() - set(funcs)))
+    assert props == properties()
+    mismatched = {}
+    for name, ps in funcs.items():
+        real = native_params(name)
+        if real is not None and real != ps:
+            mismatched[name] = (ps, real)
+    assert not mismatched, mismatched
