@@ -572,12 +572,15 @@ def dispatch(func: Callable[[argparse.Namespace], int], args: argparse.Namespace
     try:
         with halting_signals():
             return int(func(args))
-    except Terminated as e:
-        print(f"cubearm: {e} (every module was sent HALT)" if args.command in ("run", "identify") else f"cubearm: {e}",
-              file=sys.stderr)
-        return e.exit_status
-    except KeyboardInterrupt:
-        print("cubearm: interrupted", file=sys.stderr)
+    except KeyboardInterrupt as e:
+        # the safety guard notes the HALT it sent (acknowledged, not acknowledged) on the exception
+        halted = getattr(e, "halted", None)
+        what = "" if halted is None else (f" (every module was sent HALT; acknowledged by "
+                                          f"{', '.join(map(str, halted[0])) or 'none'})")
+        if isinstance(e, Terminated):
+            print(f"cubearm: {e}{what}", file=sys.stderr)
+            return e.exit_status
+        print(f"cubearm: interrupted{what}", file=sys.stderr)
         return 130
     except CubearmError as e:
         print(f"cubearm: error: {e}", file=sys.stderr)

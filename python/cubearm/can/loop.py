@@ -313,9 +313,9 @@ def run_on_bus(
     tol = tolerances if tolerances is not None else Tolerances.for_robot(robot)
     if tol.path.shape != (n,):
         raise InputError(f"tolerances: expected {n} joints, got {tol.path.shape[0]}")
+    kd1, kd2 = _gains(gains)
     ids = list(module_ids) if module_ids is not None else (list(driver.modules) or list(range(1, n + 1)))
     guard = guard if guard is not None else SafetyGuard(driver, robot, ids)
-    kd1, kd2 = _gains(gains)
     clock = driver.clock
     vmax = robot.actuator("max_velocity")
     amax = robot.actuator("max_acceleration")

@@ -267,8 +267,8 @@ class SafetyGuard:
             yield self
         except SafetyError:
             raise
-        except KeyboardInterrupt:
-            self.halt_all()
+        except KeyboardInterrupt as e:  # Ctrl-C, and SIGTERM / SIGHUP (signals.Terminated)
+            e.halted = self.halt_all()  # type: ignore[attr-defined]
             raise
         except ModuleError as e:
             raise self.trip(e.message, module=getattr(e, "module", None)) from e
