@@ -31,10 +31,12 @@ def reference(t):
 
 
 # the paper's scheme (3 round trips per module), then two with fewer round trips; the gains are
-# the paper's discrete pole placement for each scheme's cycle
+# the paper's discrete pole placement for each scheme's cycle. state_poll="off" shows the schemes'
+# own round trips; the default also reads every module's state word every cycle (one more round
+# trip per module: "acc" is then the paper's 18 round trips and 16.4 ms, with full supervision)
 for scheme, cycle in (("paper", 0.0164), ("acc", 0.0110), ("pipelined", 0.0030)):
     driver, arm = simulated_bus(robot, q0=q0)
-    r = run_on_bus(driver, robot, reference, discrete_gains(cycle), D + 0.3, scheme=scheme)
+    r = run_on_bus(driver, robot, reference, discrete_gains(cycle), D + 0.3, scheme=scheme, state_poll="off")
     st = r.stats[2]
     print(
         f"{scheme:>9}: {r.round_trips_per_cycle} round trips, cycle {r.cycle_mean * 1e3:6.3f} ms "

@@ -162,9 +162,9 @@ def test_box_validation(kwargs, needle) -> None:
 
 
 def test_bad_arguments(robot) -> None:
-    with pytest.raises(cubearm.InputError, match="margin must be finite and >= 0"):
+    with pytest.raises(cubearm.InputError, match=r"margin must be a finite number in \[0, 1\] m, got -0.1"):
         robot.collides(np.zeros(6), margin=-0.1)
-    with pytest.raises(cubearm.InputError, match="margin must be finite"):
+    with pytest.raises(cubearm.InputError, match=r"margin must be a finite number in \[0, 1\] m, got nan"):
         robot.collides(np.zeros(6), margin=float("nan"))
     with pytest.raises(cubearm.InputError, match=r"q: expected shape \(6,\) or \(n, 6\)"):
         robot.collides(np.zeros(5))
@@ -242,7 +242,7 @@ def test_trajectory_check_result_when_free(robot, swing) -> None:
     # with the robot file's speed limits: a shorter step, the same answer
     slow = check_collisions(swing, v_max=robot.actuator("max_velocity"))
     assert slow.ok and slow.step < res.step
-    with pytest.raises(cubearm.InputError, match="margin must be finite and > 0"):
+    with pytest.raises(cubearm.InputError, match=r"margin must be a finite number in \(0, 1\] m, got 0"):
         check_collisions(swing, margin=0.0)
     # a bound the trajectory breaks is an error, not a silent pass
     with pytest.raises(cubearm.CollisionError, match="above the bound"):

@@ -137,7 +137,7 @@ def test_gains_is_frozen() -> None:
 
 @pytest.mark.parametrize("T", [0.0, -0.0164, float("nan"), float("inf"), -float("inf")])
 def test_bad_period_raises(T: float) -> None:
-    with pytest.raises(InputError, match=r"T must be finite and > 0 s"):
+    with pytest.raises(InputError, match=r"T must be a finite number in \[0.0001, 1\] s, got "):
         design_gains(T, POLES_PAPER)
 
 

@@ -105,7 +105,7 @@ def planned(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 @pytest.fixture(scope="module")
 def traj(planned: Path) -> cubearm.Trajectory:
-    return cubearm.Trajectory.from_json(planned.read_text(encoding="utf-8"))
+    return cli.load_trajectory(str(planned), None)[0]
 
 
 def edited(planned: Path, tmp: Path, **changes: Any) -> Path:
@@ -248,7 +248,7 @@ def test_1_the_readme_examples_are_collision_free(example: str, tmp_path: Path) 
     rc, out, err = run_cli("plan", str(f), "--out", str(tmp_path))
     assert rc == 0, err
     assert "collision check: collision-free within 5 mm" in out
-    validate_for_motion(cubearm.Trajectory.from_json((tmp_path / "trajectory.json").read_text()), R)
+    validate_for_motion(cli.load_trajectory(str(tmp_path / "trajectory.json"), None)[0], R)
 
 
 # -- 2. start state -----------------------------------------------------------------------------

@@ -588,7 +588,7 @@ def test_bad_settings() -> None:
 
 
 def test_dense_samples_below_two_is_an_input_error() -> None:
-    raises(InputError, r"dense_samples must be an integer >= 2 \(samples per interval\), got 1",
+    raises(InputError, r"dense_samples must be an integer in 2..1000 samples per interval, got 1",
            current_mode="dense", dense_samples=1)
 
 

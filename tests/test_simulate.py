@@ -268,9 +268,9 @@ def test_simulate_input_errors(traj: Trajectory) -> None:
         simulate(traj, "ideal", initial_offset=[0.0, 1.0])
     with pytest.raises(InputError, match="initial_offset: expected 6 finite angles"):
         simulate(traj, "ideal", initial_offset=[0.0, float("nan"), 0, 0, 0, 0])
-    with pytest.raises(InputError, match="settle must be finite and >= 0 s"):
+    with pytest.raises(InputError, match=r"settle must be a finite number in \[0, 60\] s, got -1"):
         simulate(traj, "ideal", settle=-1.0)
-    with pytest.raises(InputError, match="T must be finite and > 0 s"):
+    with pytest.raises(InputError, match=r"T must be a finite number in \[0.0001, 1\] s, got 0"):
         simulate(traj, "ideal", period=0.0)
     with pytest.raises(InputError, match=r"poles\[1\] must be finite and < 0"):
         simulate(traj, "ideal", poles=(-8.0, 1.0))

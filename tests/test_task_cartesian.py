@@ -81,7 +81,7 @@ def test_joint_tasks_still_parse_and_default_to_warn() -> None:
     (("position = [0.5, 0.0, 0.05]", "pos = [0.5, 0.0, 0.05]"), "target 1.pos: unknown key"),
     (("size = [0.5, 1.0, 0.04]", "size = [0.5, 0.0, 0.04]"), "environment.box 1.size: every size must be > 0"),
     (("size = [0.5, 1.0, 0.04]", ""), "environment.box 1.size: missing"),
-    (("margin = 0.004", "margin = -1"), "collision.margin: must be > 0"),
+    (("margin = 0.004", "margin = -1"), "collision.margin: must be in (0, 1] m, got -1"),
     (("margin = 0.004", "margin = 0.004\ncheck = \"maybe\""), "collision.check: expected"),
     (("name = \"c\"", "name = \"c\"\ndistance = \"far\""), "task.distance: expected"),
     (("[[target]]\nname = \"a\"", "[[via]]\nq_deg = [0, 0, 0, 0, 0, 0]\n[[target]]\nname = \"a\""), "not both"),

@@ -403,8 +403,10 @@ def load_trajectory(path: str, robot: Robot | None) -> tuple[Any, dict[str, Any]
         raise InputError(f"{path}: not JSON ({e.msg} at line {e.lineno}, column {e.colno})") from None
     if not isinstance(doc, dict):
         raise InputError(f"{path}: expected a trajectory object from `cubearm plan`, got a JSON {type(doc).__name__}")
+    # the cell `cubearm plan` records is the command line's, not the trajectory format's
+    bare = json.dumps({k: v for k, v in doc.items() if k != "environment"}) if "environment" in doc else text
     try:
-        traj = Trajectory.from_json(text, robot)
+        traj = Trajectory.from_json(bare, robot)
     except CubearmError as e:
         raise type(e)(f"{path}: {e}") from None
     except (AttributeError, KeyError, TypeError, ValueError, IndexError) as e:

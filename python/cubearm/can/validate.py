@@ -181,9 +181,9 @@ def validate_for_motion(
             raise _refuse(f"{name} limit of joint {j + 1}{of} exceeded by {100 * (worst - 1):.3g}% at t = {t[k]:.4f} s "
                           f"({val[k, j]:.6g} > {bound[j]:.6g} {_UNITS[name]})", name, joint=j + 1, t=float(t[k]),
                           value=float(val[k, j]), bound=float(bound[j]))
-    pr = np.maximum(q - hi_, lo - q)  # > 0 outside
+    pr = np.maximum(q - hi_, lo - q) / ((hi_ - lo) / 2)  # > 0 outside, relative as check()'s ratio - 1
     k, j, worst = _worst(pr)
-    if worst > 0 or float(np.max(ratios["position"])) > 1 + CHECK_TOL:
+    if worst > CHECK_TOL or float(np.max(ratios["position"])) > 1 + CHECK_TOL:
         b = hi_[j] if q[k, j] > hi_[j] else lo[j]
         raise _refuse(f"position limit of joint {j + 1} left between via-points at t = {t[k]:.4f} s "
                       f"({math.degrees(q[k, j]):.3f} deg, limit {math.degrees(b):.1f} deg)", "position",
