@@ -101,7 +101,7 @@ def _run(out: Path, robot_name: str, st: Stages) -> int:
     overshoot = max(float(e2.max()), 0.0)
     di = pc.current_measured - pc.current_predicted
     ce = pc.settings["current_error"]
-    st = traj.stats
+    stats = traj.stats
     lim = traj.limits
     md = [
         "# cubearm demo report", "",
@@ -129,9 +129,9 @@ def _run(out: Path, robot_name: str, st: Stages) -> int:
         "", f"Largest pose error of the via-points: {float(np.abs(robot.fk(via) - poses).max()):.2e}.", "",
         "![Figure 1](fig1.png)", "",
         "## The planner (section III)", "",
-        f"Duration **{traj.duration:.3f} s**, objective {traj.objective:.3f}; SLSQP {st['iterations']} iterations, "
-        f"{st['evaluations']} evaluations, solve time {1e3 * st['solve_time_s']:.1f} ms; after the 1 kHz check the "
-        f"trajectory was slowed uniformly by x{st['repair_scale']:.5f} (the paper's candidate times t*_i miss the "
+        f"Duration **{traj.duration:.3f} s**, objective {traj.objective:.3f}; SLSQP {stats['iterations']} iterations, "
+        f"{stats['evaluations']} evaluations, solve time {1e3 * stats['solve_time_s']:.1f} ms; after the 1 kHz check the "
+        f"trajectory was slowed uniformly by x{stats['repair_scale']:.5f} (the paper's candidate times t*_i miss the "
         "true current peak between them by that much).", "",
         f"Interval lengths h (s): {_fmt(traj.h, 3)}.", "",
         "Largest ratio to every limit over the whole trajectory (1 kHz; 1 = at the limit, active):", "",

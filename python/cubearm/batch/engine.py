@@ -236,8 +236,8 @@ def _run_dask(jobs: list[Job], client: Any, workers: int | None, keep: Callable[
                 if fut.status == "finished":
                     keep(fut.result())
                 elif fut.status == "error":  # the job never raises: this is the cluster giving up on it
-                    e = fut.exception()
-                    lost.append(Lost(j.path, j.point, f"{type(e).__name__}: {e}"))
+                    err = fut.exception()
+                    lost.append(Lost(j.path, j.point, f"{type(err).__name__}: {err}"))
                 else:
                     lost.append(Lost(j.path, j.point, f"the cluster lost it ({fut.status})"))
                 fut.release()
