@@ -74,7 +74,7 @@ def test_bad_robot_file_names_key(tmp_path: Path) -> None:
     f.write_text(cubearm.builtin_toml("powercube6").replace("mass = 2.55", "mass = -2.55"))
     p = run("robot", "show", "--robot", str(f))
     assert p.returncode == 2
-    assert f"{f}: joint 3 (joint3) link: mass must be >= 0 kg, got -2.55" in p.stderr
+    assert f"{f}: joint 3 (joint3) link.mass: must be in [0, 1e5] kg, got -2.55 kg" in p.stderr
 
 
 def test_robot_show_json_is_si() -> None:

@@ -108,7 +108,7 @@ def test_robot_file_with_the_identified_values(identified, tmp_path):
         assert r2.actuator(k) == pytest.approx(result[k], rel=1e-5)
     assert r2.actuator("max_velocity") == pytest.approx(ROBOT.actuator("max_velocity"))
     frag = tomllib.loads(ident.actuator_toml(ROBOT, result))
-    assert [j["actuator"]["km"] for j in frag["joint"]] == pytest.approx(result["km"], rel=1e-5)
+    assert [j["motor"]["km"] for j in frag["joint"]] == pytest.approx(result["km"], rel=1e-5)
     assert [j["name"] for j in frag["joint"]] == ROBOT.joint_names
     out = tmp_path / "arm.toml"
     ident.write_robot_file(str(out), text, result)
@@ -144,7 +144,7 @@ def test_cli_entry_writes_files(monkeypatch, tmp_path, capsys):
     assert ident.main(["--bus", "sim", "--out", str(out), "--fragment", str(frag), "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["km"] == [11.0] * 6
     assert cubearm.Robot.from_file(out).actuator("km") == pytest.approx([11.0] * 6)
-    assert tomllib.loads(frag.read_text())["joint"][0]["actuator"]["igap"] == 2.0
+    assert tomllib.loads(frag.read_text())["joint"][0]["motor"]["igap"] == 2.0
     assert seen["phases"] == ("velocity", "torque") and callable(seen["between_phases"])
     p = argparse.ArgumentParser()
     ident.add_arguments(p)

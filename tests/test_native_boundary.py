@@ -35,7 +35,7 @@ Q = np.radians([10.0, -60.0, -90.0, 10.0, -30.0, 10.0])
 T = np.asarray(_native.fk(R, Q))
 VIA = np.radians([[10.0, -60.0, -90.0, 10.0, -30.0, 10.0], [20.0, -70.0, -80.0, 20.0, -20.0, 20.0]])
 _d = R.to_dict()["joints"]
-LIM = tuple([j["actuator"][k] for j in _d] for k in ("max_velocity", "max_acceleration", "max_jerk")) + (
+LIM = tuple([j["limits"][k] for j in _d] for k in ("velocity", "acceleration", "jerk")) + (
     [j["q_min"] for j in _d], [j["q_max"] for j in _d])
 ENV = (np.array([[2.0, 0.0, 0.0]]), np.eye(3)[None].copy(), np.array([[0.1, 0.1, 0.1]]))
 BOX = (np.zeros((1, 3)), np.eye(3)[None].copy(), np.full((1, 3), 0.1))
@@ -108,6 +108,7 @@ CASES: dict[str, tuple[Callable[[], Callable[..., Any]], list[Any]]] = {
 }
 #: Read-only properties: (make the object, names).
 PROPERTIES = {
+    "Robot": (lambda: R, ["dof", "ik_class", "has_motor_model"]),
     "Spline": (spline, ["knot_times", "h", "duration", "knot_positions", "knot_accelerations"]),
     "PlanProblem": (problem, ["n_vars"]),
     "PowerCubeArm": (lambda: _native.PowerCubeArm(R, Q.tolist()), ["time"]),
@@ -203,6 +204,8 @@ ALLOWED = {
     "none": {"ok", "cubearm", "extract"},  # PyO3 takes None only for an optional argument
     "huge": {"ok", "cubearm", "extract"},
 }
+#: (case, argument) whose array may have any number of columns: a spline of any joint count.
+ANY_WIDTH = {("Spline", 0)}
 
 
 @pytest.mark.parametrize("name", sorted(CASES))
@@ -216,7 +219,8 @@ def test_bad_input_gives_a_clean_error(name: str) -> None:
             a = list(args)
             a[i] = x
             got, err = classify(make(), a)
-            if got not in ALLOWED[kind]:
+            wider = kind == "shape" and (name, i) in ANY_WIDTH and x.shape[:-1] == v.shape[:-1]
+            if got not in ALLOWED[kind] and not (wider and got == "ok"):
                 bad.append(f"argument {i} {kind} {x!r:.60}: {got} {err!r:.200}")
     # too few arguments: PyO3's own TypeError
     if args:

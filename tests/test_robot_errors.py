@@ -174,7 +174,7 @@ def test_payload_arguments():
         R.with_payload(1.0, [0, 0, 0], [1e-3, 1e-3, 1e-3])
     with pytest.raises(ModelError) as e:
         R.with_payload(-1.0, [0, 0, 0], np.eye(3) * 1e-3)
-    assert e.value.key == "payload" and "mass must be >= 0 kg, got -1" in str(e.value)
+    assert e.value.key == "payload.mass" and "must be in [0, 1e5] kg, got -1 kg" in str(e.value)
     with pytest.raises(ModelError, match=r"payload: inertia breaks the triangle inequality: principal moments 1\.000000e-3 \+ 1\.000000e-3 < 3\.000000e-3"):
         R.with_payload(1.0, [0, 0, 0], np.diag([1e-3, 1e-3, 3e-3]))
 
@@ -218,11 +218,13 @@ def test_builtin_files_load():
 def test_unknown_key():
     e = model_error(PC6.replace('name = "joint3"', 'name = "joint3"\nstiffness = 1.0'))
     assert e.key == "joint 3 (joint3) stiffness"
-    assert "unknown key; known keys here: name, alpha(_deg), a(_cm|_mm)" in str(e)
+    assert "unknown key; known keys here: name, type, alpha(_deg), a(_cm|_mm)" in str(e)
     e = model_error(PC6.replace("gear_ratio = 161.0", "gear_ratio = 161.0\nratio = 1.0", 1))
-    assert e.key == "joint 1 (joint1) actuator.ratio"
+    assert e.key == "joint 1 (joint1) motor.ratio"
+    e = model_error(PC6.replace("max_jerk_deg_s3 = 2980.0", "max_jerk_deg_s3 = 2980.0\njerk = 1.0", 1))
+    assert e.key == "joint 1 (joint1) limits.jerk"
     e = model_error(PC6 + "\n[extra]\nx = 1\n")
-    assert e.key == "extra" and "known keys here: robot, joint, payload, base_box" in str(e)
+    assert e.key == "extra" and "known keys here: robot, joint, base, tool, payload, base_box" in str(e)
 
 
 def test_missing_key():
@@ -272,15 +274,73 @@ def test_q_min_not_below_q_max(lo, hi):
 
 def test_actuator_limits():
     e = model_error(PC6.replace("max_torque = 73.0", "max_torque = 0.0"))
-    assert e.key == "joint 4 (joint4) actuator.max_torque" and str(e).endswith("must be > 0, got 0")
+    assert e.key == "joint 4 (joint4) limits.max_torque"
+    assert str(e).endswith("must be in (0, 1e7] N m, got 0 N m")
     e = model_error(PC6.replace("kb = 0.0255", "kb = -0.0255"))
-    assert e.key == "joint 4 (joint4) actuator.kb" and str(e).endswith("must be >= 0, got -0.0255")
+    assert e.key == "joint 4 (joint4) motor.kb"
+    assert str(e).endswith("must be in [0, 1e3] s A/rad, got -0.0255 s A/rad")
+
+
+@pytest.mark.parametrize(
+    "old, new, key, needle",
+    [
+        ("d = 0.5", "d = 1e300", "joint 4 (joint4) d", "must be within +-100 m, got 1e300 m"),
+        ("a = 0.29", "a = -150.0", "joint 3 (joint3) a", "must be within +-100 m, got -150 m"),
+        ("alpha_deg = -90.0", "alpha_deg = 400.0", "joint 2 (joint2) alpha", "must be within +-2 pi rad, got 6.98"),
+        ("q_max_deg = 180.0", "q_max_deg = 1000.0", "joint 1 (joint1) q_max", "must be within +-4 pi rad"),
+        ("gravity = [0.0, 0.0, -9.81]", "gravity = [0.0, 0.0, -1e308]", "robot.gravity[2]",
+         "must be within +-100 m/s^2, got -1e308 m/s^2"),
+        ("mass = 3.3", "mass = 1e200", "joint 1 (joint1) link.mass", "must be in [0, 1e5] kg, got 1e200 kg"),
+        ("xx = 0.678036", "xx = 1e30", "joint 1 (joint1) link.inertia[0, 0]", "must be within +-1e5 kg m^2"),
+        ("max_velocity_deg_s = 149.0", "max_velocity_deg_s = 1e9", "joint 1 (joint1) limits.max_velocity",
+         "must be in (0, 1e4] rad/s"),
+        ("max_acceleration_deg_s2 = 596.0", "max_acceleration_deg_s2 = -1.0", "joint 1 (joint1) limits.max_acceleration",
+         "must be in (0, 1e6] rad/s^2"),
+        ("max_jerk_deg_s3 = 2980.0", "max_jerk_deg_s3 = 1e300", "joint 1 (joint1) limits.max_jerk",
+         "must be in (0, 1e9] rad/s^3"),
+        ("max_current = 30.0", "max_current = 1e9", "joint 1 (joint1) motor.max_current", "must be in (0, 1e4] A"),
+        ("gear_ratio = 161.0", "gear_ratio = 0.0", "joint 1 (joint1) motor.gear_ratio", "must be in [1e-3, 1e5]"),
+        ("igap = 2.7754", "igap = 1e6", "joint 1 (joint1) motor.igap", "must be in [0, 1e4] A"),
+        ("km = 10.2280", "km = 1e5", "joint 1 (joint1) motor.km", "must be in [0, 1e4] A/(N m)"),
+        ("size_mm = [90.0, 90.0, 15.0]", "size_mm = [90.0, 1e9, 15.0]", "joint 1 (joint1) box 1.size",
+         "every edge must be in (0, 100] m"),
+        ("center_mm = [0.0, 0.0, -172.5]", "center_mm = [0.0, 0.0, -1e9]", "joint 1 (joint1) box 1.center[2]",
+         "must be within +-100 m"),
+    ],
+)
+def test_values_out_of_their_physical_range(old, new, key, needle):
+    assert old in PC6
+    e = model_error(PC6.replace(old, new, 1))
+    assert e.key == key and needle in str(e), str(e)
+
+
+def test_friction_and_frames_have_ranges():
+    fr = PC6.replace("[joint.link]\nmass = 3.3", "[joint.friction]\nviscous = -1.0\n[joint.link]\nmass = 3.3", 1)
+    e = model_error(fr)
+    assert e.key == "joint 1 (joint1) friction.viscous" and "must be in [0, 1e6] N m s/rad" in str(e)
+    e = model_error(PC6 + "\n[base]\nxyz = [0.0, 1e6, 0.0]\n")
+    assert e.key == "base.xyz[1]" and "must be within +-100 m" in str(e)
+    e = model_error(PC6 + "\n[tool]\nrpy = [0.0, 0.0, nan]\n")
+    assert e.key == "tool.rpy[2]" and "must be finite" in str(e)
+
+
+def test_dynamics_stay_finite_for_any_file_that_loads():
+    """The largest values the ranges allow give finite torques and accelerations."""
+    text = PC6
+    for k in range(6):
+        text = set_joint_keys(text, k, mass="1e5", d="100.0")
+    r = cubearm.Robot.from_toml(text, "huge.toml")
+    q = np.full(6, 0.3)
+    v = np.full(6, 1e3)
+    tau = r.rnea(q, v, v)
+    assert np.all(np.isfinite(tau)) and np.all(np.isfinite(r.mass_matrix(q)))
+    assert np.all(np.isfinite(r.forward_dynamics(q, v, tau)))
 
 
 def test_negative_mass():
     e = model_error(set_joint_key(PC6, 2, "mass", "-2.55"))
-    assert e.key == "joint 3 (joint3) link"
-    assert "mass must be >= 0 kg, got -2.55" in str(e)
+    assert e.key == "joint 3 (joint3) link.mass"
+    assert "must be in [0, 1e5] kg, got -2.55 kg" in str(e)
 
 
 def test_inertia_not_positive_definite():
@@ -307,14 +367,33 @@ def test_inertia_triangle_inequality():
     assert "triangle inequality: principal moments 6.600000e-2 + 1.250000e-2 < 8.600000e-2 kg m^2" in str(e)
 
 
-@pytest.mark.parametrize("keep", [5, 0])
-def test_wrong_joint_count(keep):
-    head, *joints = PC6.split("[[joint]]")
-    text = head + "".join("[[joint]]" + j for j in joints[:keep])
-    e = model_error(text)
-    assert e.key == "joint" and str(e).endswith(f"expected 6 [[joint]] tables, got {keep}")
-    e = model_error(PC6 + "[[joint]]" + joints[0])
-    assert str(e).endswith("expected 6 [[joint]] tables, got 7")
+def _joint_blocks(text: str) -> tuple[str, list[str], str]:
+    """The header, the [[joint]] blocks and what follows the last one (the base boxes)."""
+    head, *joints = text.split("[[joint]]")
+    tail_at = joints[-1].find("[[base_box]]")
+    tail = joints[-1][tail_at:]
+    joints[-1] = joints[-1][:tail_at]
+    return head, joints, tail
+
+
+@pytest.mark.parametrize("keep", [1, 5])
+def test_any_number_of_joints_loads(keep):
+    head, joints, tail = _joint_blocks(PC6)
+    r = cubearm.Robot.from_toml(head + "".join("[[joint]]" + j for j in joints[:keep]) + tail, "few.toml")
+    assert r.dof == keep and r.ik_class == "unsupported"
+    assert r.fk(np.zeros(keep)).shape == (4, 4) and r.rnea(*[np.zeros(keep)] * 3).shape == (keep,)
+
+
+def test_wrong_joint_count():
+    head, joints, tail = _joint_blocks(PC6)
+    e = model_error(head + tail)
+    assert e.key == "joint" and str(e).endswith("expected 1 to 16 [[joint]] tables, got 0")
+    many = "".join("[[joint]]" + joints[0].replace('name = "joint1"', f'name = "j{k}"') for k in range(17))
+    e = model_error(head + many + tail)
+    assert str(e).endswith("expected 1 to 16 [[joint]] tables, got 17")
+    # a repeated name is refused (URDF and the Python API need unique names)
+    e = model_error(head + "".join("[[joint]]" + j for j in joints) + "[[joint]]" + joints[0] + tail)
+    assert e.key == "joint 7 name" and '"joint1" is already the name of joint 1' in str(e)
 
 
 @pytest.mark.parametrize(
@@ -329,14 +408,24 @@ def test_wrong_joint_count(keep):
     ],
 )
 def test_geometry_outside_the_ik_class(joint, key, value, unit, needle):
-    e = model_error(set_joint_key(PC6, joint, key, value, unit=unit))
-    assert e.key == f"joint {joint + 1} (joint{joint + 1}) mdh"
-    assert needle in str(e)
+    """Such an arm loads and does everything but IK, which says why it has no solver."""
+    r = cubearm.Robot.from_toml(set_joint_key(PC6, joint, key, value, unit=unit), "other.toml")
+    assert r.ik_class == "unsupported"
+    q = np.array([0.1, -0.4, 0.3, 0.2, 0.5, -0.1])
+    T = r.fk(q)
+    assert r.ik(T).shape == (0, 6)
+    st = r.ik_status(T)
+    assert st.reason == "unsupported" and not st.ok
+    assert f"joint {joint + 1} (joint{joint + 1}): {needle}" in st.message, st.message
+    with pytest.raises(IkError) as e:
+        r.ik_nearest(T, q)
+    assert e.value.reason == "unsupported" and needle in str(e.value)
+    assert r.rnea(q, Z, Z).shape == (6,) and isinstance(r.collides(q), bool)
 
 
 def test_forearm_on_the_elbow_axis():
-    e = model_error(set_joint_key(PC6, 3, "d", "0.0"))
-    assert e.key == "joint 4 (joint4) mdh" and "a_3 and d_4 are both zero" in str(e)
+    r = cubearm.Robot.from_toml(set_joint_key(PC6, 3, "d", "0.0"), "elbow.toml")
+    assert "joint 4 (joint4): a_3 and d_4 are both zero" in r.ik_status(np.eye(4)).message
 
 
 def test_from_file_missing(tmp_path):
@@ -358,7 +447,7 @@ def test_from_file_errors_name_the_file(tmp_path):
     with pytest.raises(ModelError) as e:
         cubearm.Robot.from_file(path)
     assert e.value.origin == str(path)
-    assert str(e.value) == f"{path}: joint 3 (joint3) link: mass must be >= 0 kg, got -1"
+    assert str(e.value) == f"{path}: joint 3 (joint3) link.mass: must be in [0, 1e5] kg, got -1 kg"
     # a directory, and a file that is not UTF-8
     with pytest.raises(ModelError, match="cannot read the robot file"):
         cubearm.Robot.from_file(tmp_path)

@@ -264,9 +264,9 @@ def test_powercube_is_deterministic_for_a_seed(traj: Trajectory, powercube_runs:
 def test_simulate_input_errors(traj: Trajectory) -> None:
     with pytest.raises(InputError, match="plant must be 'ideal' or 'powercube'"):
         simulate(traj, "simulink")
-    with pytest.raises(InputError, match="initial_offset: expected 6 finite angles"):
+    with pytest.raises(InputError, match=r"initial_offset: expected shape \(6,\), got \(2,\)"):
         simulate(traj, "ideal", initial_offset=[0.0, 1.0])
-    with pytest.raises(InputError, match="initial_offset: expected 6 finite angles"):
+    with pytest.raises(InputError, match="initial_offset: expected 6 finite values"):
         simulate(traj, "ideal", initial_offset=[0.0, float("nan"), 0, 0, 0, 0])
     with pytest.raises(InputError, match=r"settle must be a finite number in \[0, 60\] s, got -1"):
         simulate(traj, "ideal", settle=-1.0)

@@ -173,11 +173,13 @@ def cmd_robot_show(args: argparse.Namespace) -> int:
     print(f"{'':8} {'deg':>7} {'m':>7} {'m':>7} {'deg':>8} {'deg':>8} {'':>8} "
           f"{'deg/s':>7} {'deg/s2':>7} {'deg/s3':>7} {'A':>6} {'N m':>6} {'kg':>6}")
     for j in d["joints"]:
-        a = j["actuator"]
+        lim, mo = j["limits"], j["motor"]
+        k = 1.0 if j["kind"] == "prismatic" else 180.0 / np.pi  # prismatic: m, m/s, ...
+        module, imax = (mo["module"], f"{mo['max_current']:6.1f}") if mo else ("-", f"{'-':>6}")
         print(f"{j['name']:8} {np.degrees(j['alpha']):7.1f} {j['a']:7.4f} {j['d']:7.4f} "
-              f"{np.degrees(j['q_min']):8.1f} {np.degrees(j['q_max']):8.1f} {a['module']:>8} "
-              f"{np.degrees(a['max_velocity']):7.1f} {np.degrees(a['max_acceleration']):7.1f} "
-              f"{np.degrees(a['max_jerk']):7.1f} {a['max_current']:6.1f} {a['max_torque']:6.1f} {j['link']['mass']:6.3f}")
+              f"{k * j['q_min']:8.1f} {k * j['q_max']:8.1f} {module:>8} "
+              f"{k * lim['velocity']:7.1f} {k * lim['acceleration']:7.1f} "
+              f"{k * lim['jerk']:7.1f} {imax} {lim['effort']:6.1f} {j['link']['mass']:6.3f}")
     return 0
 
 

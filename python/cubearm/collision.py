@@ -5,8 +5,10 @@ boxes collide when they come closer than a margin (m), by the separating axis te
 Pairs that can never meet (the same body, adjacent bodies, pairs proven apart within the joint
 limits) are skipped once when the model is built: :func:`collision_pairs` lists both sets.
 
-Bodies are named ``"base"``, ``"link1"`` .. ``"link6"`` and ``"env"`` (environment boxes, indexed
-in the order given). Units: m and rad; every box is in the base frame.
+Bodies are named ``"base"``, ``"link1"`` .. ``"link<dof>"`` and ``"env"`` (environment boxes,
+indexed in the order given; :func:`body_names`). Units: m and rad; environment boxes and every box
+returned are in the world frame (the robot's base boxes are fixed in its base frame, link boxes in
+their link frames, see :attr:`cubearm.Robot.base`).
 
 >>> import cubearm
 >>> robot = cubearm.Robot.powercube6()
@@ -37,8 +39,10 @@ if TYPE_CHECKING:  # pragma: no cover
 
 Array = NDArray[np.float64]
 
-#: Body names, in chain order (the environment last).
-BODIES = ("base", "link1", "link2", "link3", "link4", "link5", "link6", "env")
+def body_names(dof: int) -> tuple[str, ...]:
+    """The body names of an arm of ``dof`` joints in chain order, the environment last:
+    ``("base", "link1", ..., "link<dof>", "env")``."""
+    return ("base", *(f"link{k}" for k in range(1, int(dof) + 1)), "env")
 
 
 # -- environment boxes ----------------------------------------------------------------------------
@@ -59,7 +63,7 @@ def _vec3s(name: str, x: ArrayLike) -> Array:
 
 
 class Box:
-    """One or more environment boxes, in the base frame.
+    """One or more environment boxes, in the world frame.
 
     Args:
         center: centre, m: (3,) for one box or (n, 3) for n boxes.
@@ -291,10 +295,10 @@ class CollisionPairs:
 
 @dataclass(frozen=True)
 class RobotBoxes:
-    """Every robot box placed at a configuration, in the base frame.
+    """Every robot box placed at a configuration, in the world frame.
 
     Attributes:
-        body: per box, ``"base"`` or ``"link1"`` .. ``"link6"`` (m entries).
+        body: per box, ``"base"`` or ``"link1"`` .. ``"link<dof>"`` (m entries).
         index: per box, its index among its body's boxes (file order), (m,).
         center: m, (m, 3), or (n, m, 3) for a batch of configurations.
         rotation: columns are the box axes, (m, 3, 3) or (n, m, 3, 3).
@@ -390,18 +394,18 @@ class CollisionModel:
         return dict(self._m.options())
 
     def collides(self, q: ArrayLike, env: EnvLike = None, margin: float = 0.0) -> bool | NDArray[np.bool_]:
-        """Whether the arm at ``q`` (rad, (6,) or (n, 6)) comes closer than ``margin`` (m) to
-        itself or to an environment box: a bool, or an (n,) bool array for a batch."""
+        """Whether the arm at ``q`` (rad, (dof,) or (n, dof)) comes closer than ``margin`` (m)
+        to itself or to an environment box: a bool, or an (n,) bool array for a batch."""
         r = self._m.check(_q(q), _env_arrays(env), _margin(margin))
         return bool(r) if isinstance(r, bool) else np.asarray(r, dtype=bool)
 
     def collisions(self, q: ArrayLike, env: EnvLike = None, margin: float = 0.0) -> list[Contact] | list[list[Contact]]:
         """Every colliding pair at ``q``: a list of :class:`Contact` (robot pairs first, then
-        robot box against environment box), or a list of such lists for an (n, 6) batch."""
+        robot box against environment box), or a list of such lists for an (n, dof) batch."""
         return self._m.collisions(_q(q), _env_arrays(env), _margin(margin), Contact)
 
     def boxes(self, q: ArrayLike) -> RobotBoxes:
-        """Every robot box in the base frame at ``q``: see :class:`RobotBoxes`."""
+        """Every robot box in the world frame at ``q``: see :class:`RobotBoxes`."""
         d = self._m.boxes(_q(q))
         return RobotBoxes(body=list(d["body"]), index=np.asarray(d["index"]), center=np.asarray(d["center"]),
                           rotation=np.asarray(d["rotation"]), size=np.asarray(d["size"]))
@@ -409,27 +413,36 @@ class CollisionModel:
     def pairs(self) -> CollisionPairs:
         """The tested pairs and the skipped pairs with their reasons."""
         opts = self.options
-        bodies = [b for b in BODIES[:-1] if not (b == "base" and opts["skip_base_vs_environment"])]
+        bodies = [b for b in self.bodies[:-1] if not (b == "base" and opts["skip_base_vs_environment"])]
         present = {b for b, _ in self._m.box_ids()}
         return CollisionPairs(tested=[Contact(*p) for p in self._m.pairs()],
                               skipped=[SkippedPair(*s) for s in self._m.skipped()],
                               environment_bodies=[b for b in bodies if b in present], options=opts)
 
+    @property
+    def bodies(self) -> tuple[str, ...]:
+        """The body names of this arm, the environment last (:func:`body_names`)."""
+        return body_names(self.robot.dof)
+
     def trajectory_step(self, v_max: ArrayLike, margin: float) -> float:
         """The sampling step (s) that provably misses nothing between samples for joint speeds
-        bounded by ``v_max`` (rad/s) and a margin (m, > 0)."""
-        return float(self._m.trajectory_step([float(v) for v in np.asarray(v_max, dtype=np.float64)], float(margin)))
+        bounded by ``v_max`` (rad/s, (dof,)) and a margin (m, > 0)."""
+        return float(self._m.trajectory_step(self._v_max(v_max), float(margin)))
+
+    def _v_max(self, v_max: ArrayLike) -> list[float]:
+        try:
+            va = np.asarray(v_max, dtype=np.float64)
+        except (TypeError, ValueError) as e:
+            raise InputError(f"v_max: expected numbers, got {type(v_max).__name__} ({e})") from None
+        if va.shape != (self.robot.dof,):
+            raise InputError(f"v_max: expected shape ({self.robot.dof},), got {va.shape}")
+        return [float(x) for x in va]
 
     def check_trajectory(self, traj: "Trajectory", env: EnvLike = None, margin: float = 0.005,
                          v_max: ArrayLike | None = None) -> CollisionCheck:
         """See :func:`check_collisions`."""
         m = _bounds.SWEEP_MARGIN_M.check(margin, "margin")  # > 0: it sets the step
-        v = None
-        if v_max is not None:
-            va = np.asarray(v_max, dtype=np.float64)
-            if va.shape != (6,):
-                raise InputError(f"v_max: expected shape (6,), got {va.shape}")
-            v = [float(x) for x in va]
+        v = None if v_max is None else self._v_max(v_max)
         d = self._m.first_collision_along_spline(traj._s, v, _env_arrays(env), m)
         hit = d["hit"]
         common: dict[str, Any] = dict(margin=m, step=float(d["step"]), samples=int(d["samples"]),
@@ -470,9 +483,9 @@ def check_collisions(traj: "Trajectory", env: EnvLike = None, margin: float = 0.
 
     Args:
         traj: a :class:`cubearm.Trajectory`.
-        env: environment boxes (:class:`Box` or a list of them), base frame.
+        env: environment boxes (:class:`Box` or a list of them), world frame.
         margin: m, > 0: pairs closer than this collide (it also sets the step).
-        v_max: joint speed bounds, rad/s (6,); default the trajectory's own exact peak speeds.
+        v_max: joint speed bounds, rad/s (dof,); default the trajectory's own exact peak speeds.
         model: the collision model (default: the robot's, default options).
 
     Returns:
@@ -516,5 +529,5 @@ __all__ = [
     "default_model",
     "environment",
     "obb_intersect",
-    "BODIES",
+    "body_names",
 ]

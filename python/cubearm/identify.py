@@ -477,8 +477,8 @@ def identify(
 
 # -- robot file output --------------------------------------------------------------------------
 def actuator_toml(robot: Robot, result: dict[str, Any]) -> str:
-    """The actuator section of a robot file (``[[joint]]`` / ``[joint.actuator]`` with igap,
-    kb, km per joint) for the identified values, with comments on their sources."""
+    """The motor section of a robot file (``[[joint]]`` / ``[joint.motor]`` with igap, kb, km
+    per joint) for the identified values, with comments on their sources."""
     lines = [
         f"# Motor parameters of {robot.name} identified by cubearm identify ({result.get('norm', 'bisquare')} robust regression).",
         "# Motor model: current = igap + kb * gear_ratio * |qd| + km * |tau| / gear_ratio (motor-side kb, km).",
@@ -489,7 +489,7 @@ def actuator_toml(robot: Robot, result: dict[str, Any]) -> str:
         lines += [
             "[[joint]]",
             f'name = "{name}"',
-            "[joint.actuator]",
+            "[joint.motor]",
             f"igap = {result['igap'][j]:.6g}  # {ji.get('igap_source', '')}",
             f"kb = {result['kb'][j]:.6g}  # {ji.get('kb_source', '')}",
             f"km = {result['km'][j]:.6g}  # {ji.get('km_source', '')}",
@@ -510,7 +510,8 @@ def _joint_spans(text: str) -> list[tuple[int, int]]:
 
 def updated_robot_toml(text: str, result: dict[str, Any]) -> str:
     """The robot file ``text`` with every joint's igap, kb and km replaced by the identified
-    values (lines added to ``[joint.actuator]`` where missing); the rest is kept verbatim."""
+    values (lines added to ``[joint.motor]``, or the older ``[joint.actuator]``, where missing);
+    the rest is kept verbatim."""
     spans = _joint_spans(text)
     if len(spans) != len(result["igap"]):
         raise InputError(f"the robot file has {len(spans)} [[joint]] tables, the result {len(result['igap'])} joints")
@@ -518,9 +519,9 @@ def updated_robot_toml(text: str, result: dict[str, Any]) -> str:
     for j, (s, e) in enumerate(spans):
         out.append(text[pos:s])
         block = text[s:e]
-        am = re.search(r"^\[joint\.actuator\]\s*$", block, flags=re.M)
+        am = re.search(r"^\[joint\.(motor|actuator)\]\s*$", block, flags=re.M)
         if am is None:
-            raise InputError(f"joint {j + 1} has no [joint.actuator] table")
+            raise InputError(f"joint {j + 1} has no [joint.motor] table (the motor model identify updates)")
         nm = re.search(r"^\[", block[am.end():], flags=re.M)
         a0, a1 = am.end(), am.end() + (nm.start() if nm else len(block) - am.end())
         act = block[a0:a1]

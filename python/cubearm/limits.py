@@ -21,8 +21,8 @@ class Limits:
     """Per-joint limits used by the planner, SI units.
 
     Attributes:
-        velocity: (6,) rad/s. acceleration: (6,) rad/s^2. jerk: (6,) rad/s^3.
-        position: (6, 2) rad, min and max per joint.
+        velocity: (dof,) rad/s (m/s for a prismatic joint). acceleration: (dof,) rad/s^2.
+        jerk: (dof,) rad/s^3. position: (dof, 2) rad or m, min and max per joint.
     """
 
     velocity: Array
@@ -33,7 +33,7 @@ class Limits:
     @classmethod
     def from_robot(cls, robot: Robot, overrides: Mapping[str, ArrayLike] | None = None) -> "Limits":
         """The robot file's limits, with ``overrides`` (keys ``velocity``, ``acceleration``,
-        ``jerk``: (6,); ``position``: (6, 2)) replacing them."""
+        ``jerk``: (dof,); ``position``: (dof, 2)) replacing them."""
         values: dict[str, Array] = {
             "velocity": robot.actuator("max_velocity"),
             "acceleration": robot.actuator("max_acceleration"),
@@ -44,17 +44,17 @@ class Limits:
             if k not in LIMIT_KEYS:
                 raise InputError(f"limits: unknown key {k!r}; known keys: {', '.join(LIMIT_KEYS)}")
             a = np.asarray(v, dtype=np.float64)
-            want = (6, 2) if k == "position" else (6,)
+            want = (robot.dof, 2) if k == "position" else (robot.dof,)
             if a.shape != want:
                 raise InputError(f"limits[{k!r}]: expected shape {want}, got {a.shape}")
             values[k] = a
         for k in ("velocity", "acceleration", "jerk"):
             a = values[k]
-            for j in range(6):
+            for j in range(robot.dof):
                 if not (np.isfinite(a[j]) and a[j] > 0):
                     raise InputError(f"limits[{k!r}]: joint {j + 1} must be finite and > 0, got {a[j]}")
         p = values["position"]
-        for j in range(6):
+        for j in range(robot.dof):
             if not (np.all(np.isfinite(p[j])) and p[j, 0] < p[j, 1]):
                 raise InputError(f"limits['position']: joint {j + 1} needs finite min < max, got {p[j].tolist()}")
         return cls(**values)

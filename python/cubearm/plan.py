@@ -39,9 +39,9 @@ def _via(robot: Robot, via_points: ArrayLike) -> Array:
     try:
         v = np.asarray(via_points, dtype=np.float64)
     except (TypeError, ValueError) as e:
-        raise InputError(f"via_points: expected an (m + 1, 6) array of numbers (rad), got {type(via_points).__name__} ({e})") from None
-    if v.ndim != 2 or v.shape[1] != 6:
-        raise InputError(f"via_points: expected shape (m + 1, 6), got {v.shape}")
+        raise InputError(f"via_points: expected an (m + 1, {robot.dof}) array of numbers (rad), got {type(via_points).__name__} ({e})") from None
+    if v.ndim != 2 or v.shape[1] != robot.dof:
+        raise InputError(f"via_points: expected shape (m + 1, {robot.dof}), got {v.shape}")
     if v.shape[0] < 2:
         raise InputError(f"via_points: a trajectory needs at least 2 via-points, got {v.shape[0]}")
     bad = np.argwhere(~np.isfinite(v))
@@ -173,13 +173,13 @@ def plan(
 
     Args:
         robot: the arm (limits, motor model and dynamics come from it).
-        via_points: (m + 1, 6) joint positions, rad, m >= 1; the trajectory starts and ends at
+        via_points: (m + 1, dof) joint positions, rad, m >= 1; the trajectory starts and ends at
             rest and passes exactly through each.
         kT, kJ: weights of the total time (s) and of the integrated squared jerk.
         current_limit: limit of the predicted total current, A (the paper: 25 A = 30 A supply
             less the 5 A model error it observed); ``None`` turns the current constraint off.
         limits: overrides of the robot file's limits, SI: ``velocity``, ``acceleration``,
-            ``jerk`` (6,), ``position`` (6, 2).
+            ``jerk`` (dof,), ``position`` (dof, 2).
         solver: ``"slsqp"`` (default) or ``"trust-constr"``.
         current_mode: ``"candidates"`` (the paper's t*_i) or ``"dense"`` (the maximum over
             ``dense_samples`` points per interval, beyond the paper).
@@ -209,7 +209,7 @@ def plan(
     if current_limit is not None and not (np.isfinite(current_limit) and current_limit > 0):
         raise InputError(f"current_limit must be finite and > 0 A (or None), got {current_limit}")
     for k, q in enumerate(via):
-        for j in range(6):
+        for j in range(robot.dof):
             lo, hi = lim.position[j]
             if not lo <= q[j] <= hi:
                 raise PlanningError(

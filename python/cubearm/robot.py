@@ -1,8 +1,15 @@
-"""The :class:`Robot`: a 6-DOF arm, its kinematics, inverse kinematics and dynamics.
+"""The :class:`Robot`: a serial arm of 1 to 16 joints, its kinematics, inverse kinematics and
+dynamics.
 
-Units are SI everywhere: rad, rad/s, rad/s^2, m, kg, kg m^2, N m, A. Every method takes a single
-configuration (shape ``(6,)``) or a batch (shape ``(n, 6)``) and returns a result of matching
-shape; batches are computed in Rust without a Python loop.
+Units are SI everywhere: rad, rad/s, rad/s^2, m, kg, kg m^2, N m, A (m, m/s, N for prismatic
+joints). Every method takes a single configuration (shape ``(dof,)``) or a batch (shape
+``(n, dof)``) and returns a result of matching shape; batches are computed in Rust without a
+Python loop.
+
+Frames: poses are in the world frame. :attr:`Robot.base` is the pose of the arm's base (MDH frame
+0) in the world, :attr:`Robot.tool` the pose of the tool frame in the flange frame (the last link
+frame); :meth:`Robot.fk`, :meth:`Robot.jacobian` and :meth:`Robot.ik` work with the tool frame in
+the world; gravity is given in the world frame.
 """
 
 from __future__ import annotations
@@ -38,7 +45,8 @@ class IkStatus:
     """Why a pose has (no) IK solutions.
 
     Attributes:
-        reason: ``"solved"``, ``"out_of_reach"`` or ``"outside_limits"``.
+        reason: ``"solved"``, ``"out_of_reach"``, ``"outside_limits"`` or ``"unsupported"`` (no
+            IK solver for the arm's class yet).
         message: a sentence that says how far off the pose is, or which joint blocks it.
         count: the number of solutions within the joint limits.
     """
@@ -54,17 +62,18 @@ class IkStatus:
 
 
 class Robot:
-    """A 6-joint serial arm described by a robot file (MDH rows, limits, actuators, links).
+    """A serial arm of 1 to 16 joints described by a robot file (MDH rows, joint kinds, limits, an
+    optional motor model, links, base and tool frames).
 
     Build one with :meth:`powercube6` (the paper's arm), :meth:`puma560`, :meth:`from_file` or
     :meth:`from_toml`. A robot never changes; :meth:`with_payload` returns a new one.
     """
 
-    dof = 6
-
     def __init__(self, native: Any) -> None:
         self._r = native
         self._d: dict[str, Any] = native.to_dict()
+        #: Number of joints.
+        self.dof: int = int(native.dof)
 
     # -- construction ---------------------------------------------------------------------------
     @classmethod
@@ -132,8 +141,40 @@ class Robot:
 
     @property
     def joint_names(self) -> list[str]:
-        """The six joint names."""
+        """The joint names, base to flange."""
         return [j["name"] for j in self._d["joints"]]
+
+    @property
+    def joint_kinds(self) -> list[str]:
+        """Per joint ``"revolute"`` or ``"prismatic"`` (a continuous joint is revolute without
+        position limits: see :attr:`continuous`)."""
+        return [j["kind"] for j in self._d["joints"]]
+
+    @property
+    def continuous(self) -> NDArray[np.bool_]:
+        """Per joint, whether it is a continuous revolute joint (no position limits), (dof,)."""
+        return np.array([j["continuous"] for j in self._d["joints"]], dtype=bool)
+
+    @property
+    def base(self) -> Array:
+        """Pose of the arm's base (MDH frame 0) in the world frame, (4, 4)."""
+        return np.array(self._d["base"], dtype=np.float64)
+
+    @property
+    def tool(self) -> Array:
+        """Pose of the tool frame in the flange frame (the last link frame), (4, 4)."""
+        return np.array(self._d["tool"], dtype=np.float64)
+
+    @property
+    def has_motor_model(self) -> bool:
+        """Whether every joint has a motor model (what motor currents, the current limit and the
+        PowerCube simulation need)."""
+        return bool(self._r.has_motor_model)
+
+    @property
+    def ik_class(self) -> str:
+        """The IK class recognised from the geometry: ``"opw"`` or ``"unsupported"``."""
+        return str(self._d["ik_class"])
 
     def _joint_values(self, *path: str) -> Array:
         out = []
@@ -146,39 +187,64 @@ class Robot:
 
     @property
     def q_min(self) -> Array:
-        """Lower joint limits, rad, shape (6,)."""
+        """Lower joint limits, rad (m for prismatic joints; -inf for continuous ones), (dof,)."""
         return self._joint_values("q_min")
 
     @property
     def q_max(self) -> Array:
-        """Upper joint limits, rad, shape (6,)."""
+        """Upper joint limits, rad (m for prismatic joints; +inf for continuous ones), (dof,)."""
         return self._joint_values("q_max")
 
     @property
     def mdh(self) -> Array:
-        """MDH rows (Craig), shape (6, 4): alpha_{i-1} (rad), a_{i-1} (m), d_i (m), theta offset (rad)."""
+        """MDH rows (Craig), shape (dof, 4): alpha_{i-1} (rad), a_{i-1} (m), d_i (m), theta offset (rad)."""
         return np.stack([self._joint_values(k) for k in ("alpha", "a", "d", "theta_offset")], axis=1)
 
     @property
     def gravity_vector(self) -> Array:
-        """Gravity in the base frame, m/s^2, shape (3,)."""
+        """Gravity in the world frame, m/s^2, shape (3,)."""
         return np.array(self._d["gravity"], dtype=np.float64)
 
+    _LIMITS = {"max_velocity": "velocity", "max_acceleration": "acceleration", "max_jerk": "jerk",
+               "max_torque": "effort", "max_effort": "effort"}
+    _MOTOR = ("max_current", "gear_ratio", "igap", "kb", "km")
+
     def actuator(self, field: str) -> Array:
-        """One actuator field for every joint, shape (6,): ``max_velocity`` (rad/s),
-        ``max_acceleration`` (rad/s^2), ``max_jerk`` (rad/s^3), ``max_current`` (A),
-        ``max_torque`` (N m), ``gear_ratio``, ``igap`` (A), ``kb`` (s A/rad, motor side),
-        ``km`` (A/(N m), motor side)."""
-        known = ("max_velocity", "max_acceleration", "max_jerk", "max_current", "max_torque",
-                 "gear_ratio", "igap", "kb", "km")
-        if field not in known:
+        """One limit or motor-model field for every joint, shape (dof,).
+
+        Limits (every robot): ``max_velocity`` (rad/s), ``max_acceleration`` (rad/s^2),
+        ``max_jerk`` (rad/s^3), ``max_torque`` or ``max_effort`` (N m; m/s, m/s^2, m/s^3 and N
+        for prismatic joints). Motor model (``[joint.motor]``, optional in the robot file):
+        ``max_current`` (A), ``gear_ratio``, ``igap`` (A), ``kb`` (s A/rad, motor side), ``km``
+        (A/(N m), motor side).
+
+        Raises:
+            InputError: an unknown field. ModelError: a motor field of a robot whose joint has
+                no motor model (naming the joint).
+        """
+        if field in self._LIMITS:
+            return self._joint_values("limits", self._LIMITS[field])
+        if field not in self._MOTOR:
+            known = (*self._LIMITS, *self._MOTOR)
             raise InputError(f"actuator field {field!r} unknown; known: {', '.join(known)}")
-        return self._joint_values("actuator", field)
+        self._need_motor(field)
+        return self._joint_values("motor", field)
+
+    def _need_motor(self, what: str) -> None:
+        for i, j in enumerate(self._d["joints"]):
+            if j["motor"] is None:
+                raise ModelError(f"{self.name}: joint {i + 1} ({j['name']}) motor: missing: {what} needs the motor "
+                                 "model ([joint.motor] with module, max_current, gear_ratio, igap, kb, km)",
+                                 origin=self.name, key=f"joint {i + 1} ({j['name']}) motor")
 
     @property
     def modules(self) -> list[str]:
-        """Module type of each joint, e.g. ``PR-090``."""
-        return [j["actuator"]["module"] for j in self._d["joints"]]
+        """Module type of each joint, e.g. ``PR-090``.
+
+        Raises:
+            ModelError: a joint has no motor model (naming it)."""
+        self._need_motor("the module type")
+        return [j["motor"]["module"] for j in self._d["joints"]]
 
     def to_dict(self) -> dict[str, Any]:
         """Everything in the robot as plain data, SI units."""
@@ -193,18 +259,19 @@ class Robot:
 
     # -- kinematics -----------------------------------------------------------------------------
     def fk(self, q: ArrayLike) -> Array:
-        """Flange pose in the base frame: q (6,) rad -> (4, 4); q (n, 6) -> (n, 4, 4)."""
+        """Tool pose in the world frame: q (dof,) -> (4, 4); q (n, dof) -> (n, 4, 4)."""
         return _native.fk(self._r, _f64("q", q))
 
     def link_poses(self, q: ArrayLike) -> Array:
-        """Poses of the six link frames: q (6,) -> (6, 4, 4); q (n, 6) -> (n, 6, 4, 4)."""
+        """Poses of the link frames in the world frame (the last is the flange): q (dof,) ->
+        (dof, 4, 4); q (n, dof) -> (n, dof, 4, 4)."""
         return _native.link_poses(self._r, _f64("q", q))
 
     def jacobian(self, q: ArrayLike) -> Array:
-        """Geometric Jacobian of the flange in the base frame: (6, 6) or (n, 6, 6).
+        """Geometric Jacobian of the tool frame in world axes: (6, dof) or (n, 6, dof).
 
-        Rows 0-2 give the flange origin's linear velocity (m/s), rows 3-5 its angular velocity
-        (rad/s), per unit joint velocity (rad/s)."""
+        Rows 0-2 give the tool origin's linear velocity (m/s), rows 3-5 its angular velocity
+        (rad/s), per unit joint velocity (rad/s, or m/s for a prismatic joint)."""
         return _native.jacobian(self._r, _f64("q", q))
 
     # -- inverse kinematics ---------------------------------------------------------------------
@@ -212,14 +279,15 @@ class Robot:
         """Every solution within the joint limits, rad.
 
         Args:
-            T: flange pose(s) in the base frame, (4, 4) or (n, 4, 4).
-            q_ref: reference configuration (6,) or (n, 6) that fixes the free angle at singular
-                poses (default zeros).
+            T: tool pose(s) in the world frame, (4, 4) or (n, 4, 4).
+            q_ref: reference configuration (dof,) or (n, dof) that fixes the free angle at
+                singular poses (default zeros).
 
         Returns:
-            (k, 6) with k <= 8 for arms whose joint ranges are at most 2 pi (every angle
+            (k, dof) with k <= 8 for OPW arms whose joint ranges are at most 2 pi (every angle
             representation that fits the limits is listed); a list of those for a batch. An
-            unreachable pose gives k = 0: :meth:`ik_status` says why.
+            unreachable pose, or an arm without an IK solver of its class, gives k = 0:
+            :meth:`ik_status` says why.
         """
         ref = None if q_ref is None else _f64("q_ref", q_ref)
         return _native.ik(self._r, _f64("T", T), ref)
@@ -228,10 +296,11 @@ class Robot:
         """Every solution of a batch of poses as one array, the fast form for many poses.
 
         Args:
-            T: (n, 4, 4) flange poses. q_ref: (6,) or (n, 6) references for singular poses.
+            T: (n, 4, 4) tool poses (world frame). q_ref: (dof,) or (n, dof) references for
+                singular poses.
 
         Returns:
-            ``(q, index)``: q (total, 6) rad, and index (total,) the pose each solution solves.
+            ``(q, index)``: q (total, dof) rad, and index (total,) the pose each solution solves.
         """
         ta = _f64("T", T)
         if ta.ndim != 3:
@@ -250,9 +319,9 @@ class Robot:
         """The valid solution closest to ``q_ref`` (the paper's selection rule), rad.
 
         Args:
-            T: (4, 4) or (n, 4, 4) flange pose(s).
-            q_ref: (6,) or (n, 6) reference configuration(s), rad.
-            weights: optional (6,) non-negative weights of the squared joint distances.
+            T: (4, 4) or (n, 4, 4) tool pose(s) in the world frame.
+            q_ref: (dof,) or (n, dof) reference configuration(s), rad.
+            weights: optional (dof,) non-negative weights of the squared joint distances.
 
         Raises:
             IkError: no solution within the limits; ``reason`` and the message say why (and
@@ -261,15 +330,15 @@ class Robot:
         w = None
         if weights is not None:
             wa = _f64("weights", weights)
-            if wa.shape != (6,):
-                raise InputError(f"weights: expected shape (6,), got {wa.shape}")
+            if wa.shape != (self.dof,):
+                raise InputError(f"weights: expected shape ({self.dof},), got {wa.shape}")
             w = [float(x) for x in wa]
         return _native.ik_nearest(self._r, _f64("T", T), _f64("q_ref", q_ref), w)
 
     # -- dynamics -------------------------------------------------------------------------------
     def rnea(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> Array:
-        """Inverse dynamics: joint torques (N m) for q (rad), qd (rad/s), qdd (rad/s^2),
-        gravity and friction included; (6,) or (n, 6)."""
+        """Inverse dynamics: joint torques (N m; N for prismatic joints) for q (rad), qd (rad/s),
+        qdd (rad/s^2), gravity and friction included; (dof,) or (n, dof)."""
         return _native.rnea(self._r, _f64("q", q), _f64("qd", qd), _f64("qdd", qdd))
 
     def gravity(self, q: ArrayLike) -> Array:
@@ -285,7 +354,7 @@ class Robot:
         return _native.nonlinear_effects(self._r, _f64("q", q), _f64("qd", qd))
 
     def mass_matrix(self, q: ArrayLike) -> Array:
-        """Joint-space inertia matrix M(q) (CRBA), kg m^2: (6, 6) or (n, 6, 6)."""
+        """Joint-space inertia matrix M(q) (CRBA), kg m^2: (dof, dof) or (n, dof, dof)."""
         return _native.mass_matrix(self._r, _f64("q", q))
 
     def forward_dynamics(self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> Array:
@@ -301,19 +370,19 @@ class Robot:
         return CollisionModel(self, **options) if options else default_model(self)
 
     def collides(self, q: ArrayLike, env: "EnvLike" = None, margin: float = 0.0) -> "bool | NDArray[np.bool_]":
-        """Whether the arm at ``q`` (rad, (6,) or (n, 6)) comes closer than ``margin`` (m) to
-        itself or to the environment boxes ``env`` (:class:`cubearm.Box` or a list of them):
-        a bool, or an (n,) bool array for a batch (computed in Rust, on all cores)."""
+        """Whether the arm at ``q`` (rad, (dof,) or (n, dof)) comes closer than ``margin`` (m) to
+        itself or to the environment boxes ``env`` (:class:`cubearm.Box` or a list of them, world
+        frame): a bool, or an (n,) bool array for a batch (computed in Rust, on all cores)."""
         return self.collision_model().collides(q, env, margin)
 
     def collisions(self, q: ArrayLike, env: "EnvLike" = None, margin: float = 0.0) -> "list[Contact] | list[list[Contact]]":
         """Which boxes collide at ``q``: a list of :class:`cubearm.collision.Contact`
         (``a_body``, ``a_index``, ``b_body``, ``b_index``; bodies ``'base'``, ``'link1'`` ..
-        ``'link6'``, ``'env'``), or one such list per row of an (n, 6) batch."""
+        ``'link<dof>'``, ``'env'``), or one such list per row of an (n, dof) batch."""
         return self.collision_model().collisions(q, env, margin)
 
     def boxes(self, q: ArrayLike) -> "RobotBoxes":
-        """Every collision box in the base frame at ``q``: body, index, centre (m), rotation
+        """Every collision box in the world frame at ``q``: body, index, centre (m), rotation
         (columns are the box axes) and full size (m); see :class:`cubearm.collision.RobotBoxes`."""
         return self.collision_model().boxes(q)
 

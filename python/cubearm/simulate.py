@@ -65,8 +65,9 @@ class Run:
         """Largest |position error| and |velocity error| per joint after time ``t0`` (s)."""
         e, ed = self.errors()
         m = self.t >= t0
-        return (np.array([np.abs(e[m[:, j], j]).max() for j in range(6)]),
-                np.array([np.abs(ed[m[:, j], j]).max() for j in range(6)]))
+        n = self.q.shape[1]
+        return (np.array([np.abs(e[m[:, j], j]).max() for j in range(n)]),
+                np.array([np.abs(ed[m[:, j], j]).max() for j in range(n)]))
 
     def to_csv(self, path: str) -> None:
         """Writes every signal per cycle (SI units), whole or not at all."""
@@ -74,7 +75,7 @@ class Run:
         data = []
         for name in ("t", "q_ref", "qd_ref", "qdd_ref", "q", "qd", "u"):
             a = getattr(self, name)
-            cols += [f"{name}{j + 1}" for j in range(6)]
+            cols += [f"{name}{j + 1}" for j in range(a.shape[1])]
             data.append(a)
         n = self.t.shape[0]
         cur = np.full((n, 2), np.nan)  # NaN where a plant measures no current (the ideal one)
@@ -106,7 +107,7 @@ def simulate(
     Args:
         trajectory: the reference (from :func:`cubearm.plan`); its robot is simulated.
         plant: ``"powercube"`` (default) or ``"ideal"``.
-        initial_offset: added to the start position, rad, (6,) (Fig. 3: -90 deg on joint 2).
+        initial_offset: added to the start position, rad, (dof,) (Fig. 3: -90 deg on joint 2).
         seed: seeds the bus jitter and the current model error.
         period, poles: the controller design (see :func:`cubearm.control.design_gains`).
         settle: time after the trajectory's end to keep running, s.
@@ -124,9 +125,15 @@ def simulate(
     """
     if plant not in ("ideal", "powercube"):
         raise InputError(f"plant must be 'ideal' or 'powercube', got {plant!r}")
-    off = np.zeros(6) if initial_offset is None else np.asarray(initial_offset, dtype=np.float64)
-    if off.shape != (6,) or not np.all(np.isfinite(off)):
-        raise InputError(f"initial_offset: expected 6 finite angles (rad), got {off.tolist()}")
+    n = trajectory.robot.dof
+    try:
+        off = np.zeros(n) if initial_offset is None else np.asarray(initial_offset, dtype=np.float64)
+    except (TypeError, ValueError) as e:
+        raise InputError(f"initial_offset: expected numbers ({e})") from None
+    if off.shape != (n,):
+        raise InputError(f"initial_offset: expected shape ({n},), got {off.shape}")
+    if not np.all(np.isfinite(off)):
+        raise InputError(f"initial_offset: expected {n} finite values (rad), got {off.tolist()}")
     settle = _bounds.SETTLE_S.check(settle, "settle")
     seed = _bounds.integer(seed, "seed")
     ce = (_bounds.number(current_error[0], "current_error[0]", "A"), _bounds.number(current_error[1], "current_error[1]", "A"))

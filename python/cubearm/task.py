@@ -2,15 +2,17 @@
 
 A task names the robot, the planner settings and the motion, given one of two ways:
 
-* joint via-points in degrees (``[[via]] q_deg = [...]``), or
+* joint via-points in degrees (``[[via]] q_deg = [...]``, one value per joint of the robot), or
 * a start configuration (``[start] q_deg``) and a sequence of Cartesian target frames of the
-  flange (``[[target]]``: ``position`` in m, orientation as ``rpy_deg`` (roll, pitch, yaw, deg,
-  ``Rz Ry Rx``) or ``quaternion = [w, x, y, z]``, optional ``q_hint_deg``), which
-  :func:`cubearm.plan_task` turns into joint via-points (the paper's section III).
+  tool in the world frame (``[[target]]``: ``position`` in m, orientation as ``rpy_deg`` (roll,
+  pitch, yaw, deg, ``Rz Ry Rx``) or ``quaternion = [w, x, y, z]``, optional ``q_hint_deg``),
+  which :func:`cubearm.plan_task` turns into joint via-points (the paper's section III).
 
 Either kind may list environment boxes (``[[environment.box]]``: ``center`` and ``size`` in m,
-``rpy_deg``) and a ``[collision]`` table (``margin`` in m). Angles are degrees in the file and
-radians in code.
+``rpy_deg``, world frame) and a ``[collision]`` table (``margin`` in m). Angles are degrees in the
+file and radians in code. Joint values may also be given in SI as ``q = [...]`` (``q_hint``):
+rad for revolute joints, m for prismatic ones, which an arm with prismatic joints needs (degrees
+mean nothing for a slide).
 
 Example::
 
@@ -45,7 +47,7 @@ A Cartesian task::
 
     [[target]]
     name = "pick"
-    position = [0.45, 0.2, -0.05]   # m, flange origin in the base frame
+    position = [0.45, 0.2, -0.05]   # m, tool frame origin in the world frame
     rpy_deg = [180, 0, 0]           # or quaternion = [w, x, y, z]
     # q_hint_deg = [...]            # choose the solution nearest this instead of the previous one
 
@@ -79,8 +81,8 @@ class TaskError(CubearmError):
 
 @dataclass
 class Target:
-    """One Cartesian target: the flange pose ``T`` (4, 4) in the base frame (m), an optional
-    joint hint (rad) and a name for messages."""
+    """One Cartesian target: the tool pose ``T`` (4, 4) in the world frame (m), an optional
+    joint hint (rad or m) and a name for messages."""
 
     name: str
     T: np.ndarray
@@ -92,10 +94,10 @@ class Task:
     """A parsed task: the robot, the motion and the settings.
 
     Attributes:
-        via_points: joint via-points (m + 1, 6), rad, for a joint task; None for a Cartesian one.
-        start: the start configuration (6,), rad, of a Cartesian task (None for a joint task).
+        via_points: joint via-points (m + 1, dof), rad, for a joint task; None for a Cartesian one.
+        start: the start configuration (dof,), rad, of a Cartesian task (None for a joint task).
         targets: the Cartesian targets, in order (empty for a joint task).
-        environment: environment boxes (each a :class:`cubearm.Box`), base frame.
+        environment: environment boxes (each a :class:`cubearm.Box`), world frame.
         margin: collision margin, m.
         collision_check: ``"error"``, ``"warn"`` or ``"off"``: what a collision along the
             trajectory does (default ``"error"``, and ``"warn"`` for a joint task without a
@@ -126,6 +128,24 @@ class Task:
 
 _PLANNER_KEYS = {"kT", "kJ", "current_limit", "current_mode", "solver", "abs_torque",
                  "velocity_deg_s", "acceleration_deg_s2", "jerk_deg_s3"}
+
+
+def _joint_values(origin: str, where: str, t: dict[str, Any], robot: Robot, key: str = "q") -> np.ndarray | None:
+    """Exactly one of ``{key}_deg`` (degrees, revolute joints only) and ``{key}`` (SI: rad, m)
+    of table ``t``, one value per joint; None if neither is given."""
+    deg, si = f"{key}_deg", key
+    if deg in t and si in t:
+        raise TaskError(f"{origin}: {where}: give {deg} or {si}, not both")
+    n = robot.dof
+    if si in t:
+        return _numbers(origin, f"{where}.{si}", t[si], n)
+    if deg not in t:
+        return None
+    prismatic = [i + 1 for i, k in enumerate(robot.joint_kinds) if k == "prismatic"]
+    if prismatic:
+        raise TaskError(f"{origin}: {where}.{deg}: joint {prismatic[0]} is prismatic; give {si} = [...] "
+                        "in SI units (rad, m)")
+    return np.radians(_numbers(origin, f"{where}.{deg}", t[deg], n))
 
 
 def _numbers(origin: str, key: str, v: Any, n: int | None = None) -> np.ndarray:
@@ -194,7 +214,7 @@ def parse_task(text: str, origin: str = "<string>", base: Path | None = None, ro
                 raise TaskError(f"{origin}: planner.abs_torque: expected true or false")
             planner[k] = v
         else:
-            limits[k.rsplit("_deg", 1)[0]] = np.radians(_numbers(origin, f"planner.{k}", v, 6))
+            limits[k.rsplit("_deg", 1)[0]] = np.radians(_numbers(origin, f"planner.{k}", v, robot.dof))
     if limits:
         planner["limits"] = limits
     distance = head.get("distance", "joint")
@@ -212,24 +232,21 @@ def parse_task(text: str, origin: str = "<string>", base: Path | None = None, ro
     if "target" in d or "start" in d:
         if "via" in d:
             raise TaskError(f"{origin}: via: give joint via-points or [start] with [[target]] frames, not both")
-        start, targets = _cartesian(origin, d)
+        start, targets = _cartesian(origin, d, robot)
         return Task(via_points=None, start=start, targets=targets, **common)  # type: ignore[arg-type]
     if back:
         raise TaskError(f"{origin}: task.return_to_start: only for Cartesian tasks ([start] and [[target]])")
     vias = d.get("via", [])
     if not isinstance(vias, list) or not vias:
-        raise TaskError(f"{origin}: via: give the motion as [[via]] tables with q_deg = [6 angles], "
-                        "or as [start] q_deg = [6 angles] and [[target]] frames")
+        raise TaskError(f"{origin}: via: give the motion as [[via]] tables with q_deg = [{robot.dof} angles], "
+                        f"or as [start] q_deg = [{robot.dof} angles] and [[target]] frames")
     rows = []
     for i, v in enumerate(vias):
-        if not isinstance(v, dict):
-            raise TaskError(f"{origin}: via {i + 1}: expected a table")
-        for k in v:
-            if k != "q_deg":
-                raise TaskError(f"{origin}: via {i + 1}.{k}: unknown key; known: q_deg")
-        if "q_deg" not in v:
+        v = _keys(origin, f"via {i + 1}", v, ("q_deg", "q"))
+        q = _joint_values(origin, f"via {i + 1}", v, robot)
+        if q is None:
             raise TaskError(f"{origin}: via {i + 1}.q_deg: missing")
-        rows.append(np.radians(_numbers(origin, f"via {i + 1}.q_deg", v["q_deg"], 6)))
+        rows.append(q)
     return Task(via_points=np.array(rows), **common)  # type: ignore[arg-type]
 
 
@@ -297,20 +314,20 @@ def quaternion_to_matrix(q: Any) -> np.ndarray:
     ])
 
 
-def _cartesian(origin: str, d: dict[str, Any]) -> tuple[np.ndarray, list[Target]]:
+def _cartesian(origin: str, d: dict[str, Any], robot: Robot) -> tuple[np.ndarray, list[Target]]:
     if "start" not in d:
-        raise TaskError(f"{origin}: start: a Cartesian task needs [start] q_deg = [6 angles]")
-    st = _keys(origin, "start", d["start"], ("q_deg",))
-    if "q_deg" not in st:
+        raise TaskError(f"{origin}: start: a Cartesian task needs [start] q_deg = [{robot.dof} angles]")
+    st = _keys(origin, "start", d["start"], ("q_deg", "q"))
+    start = _joint_values(origin, "start", st, robot)
+    if start is None:
         raise TaskError(f"{origin}: start.q_deg: missing")
-    start = np.radians(_numbers(origin, "start.q_deg", st["q_deg"], 6))
     ts = d.get("target", [])
     if not isinstance(ts, list) or not ts:
         raise TaskError(f"{origin}: target: give the targets as [[target]] tables (position, rpy_deg or quaternion)")
     targets = []
     for i, t in enumerate(ts):
         where = f"target {i + 1}"
-        t = _keys(origin, where, t, ("name", "position", "rpy_deg", "quaternion", "q_hint_deg"))
+        t = _keys(origin, where, t, ("name", "position", "rpy_deg", "quaternion", "q_hint_deg", "q_hint"))
         name = str(t.get("name", where))
         if "position" not in t:
             raise TaskError(f"{origin}: {where}.position: missing (m)")
@@ -329,9 +346,7 @@ def _cartesian(origin: str, d: dict[str, Any]) -> tuple[np.ndarray, list[Target]
             rot = quaternion_to_matrix(qu)
         T = np.eye(4)
         T[:3, :3], T[:3, 3] = rot, pos
-        hint = None
-        if "q_hint_deg" in t:
-            hint = np.radians(_numbers(origin, f"{where}.q_hint_deg", t["q_hint_deg"], 6))
+        hint = _joint_values(origin, where, t, robot, "q_hint")
         targets.append(Target(name=name, T=T, q_hint=hint))
     return start, targets
 

@@ -39,14 +39,14 @@ class TargetError(PlanningError):
             breaks a joint limit), ``"in_collision"`` (every solution within the limits
             collides) or ``"start"`` problems (``"start_outside_limits"``, ``"start_in_collision"``).
         pairs: for ``in_collision``, the colliding pairs of each solution.
-        solutions: the solutions considered, rad, (k, 6).
+        solutions: the solutions considered, rad (m for prismatic joints), (k, dof).
     """
 
     target: int = -1
     name: str = ""
     reason: str = ""
     pairs: list[list[Contact]] = []
-    solutions: Array = np.zeros((0, 6))
+    solutions: Array = np.zeros((0, 0))
 
 
 class TrajectoryCollisionError(PlanningError):
@@ -69,7 +69,7 @@ class TargetChoice:
     """How one target's via-point was chosen.
 
     Attributes:
-        target: the target. solutions: every IK solution within the limits (k, 6), rad.
+        target: the target. solutions: every IK solution within the limits (k, dof), rad.
         free: per solution, whether it is collision-free with the margin.
         chosen: index of the chosen solution in ``solutions``.
         q: the chosen via-point, rad. reference: the configuration it is nearest to, rad.
@@ -90,7 +90,7 @@ class Plan:
     """A planned task.
 
     Attributes:
-        task: the task. robot: the arm. via_points: the joint via-points (m + 1, 6), rad.
+        task: the task. robot: the arm. via_points: the joint via-points (m + 1, dof), rad.
         trajectory: the planned :class:`cubearm.Trajectory`.
         choices: per Cartesian target, how its solution was chosen (empty for a joint task).
         collision: the collision check along the whole trajectory.
@@ -117,7 +117,7 @@ class Plan:
 
 def _metric(robot: Robot, distance: str) -> Array:
     if distance == "joint":
-        return np.ones(6)
+        return np.ones(robot.dof)
     if distance == "weighted":
         return 1.0 / robot.actuator("max_velocity")
     raise PlanningError(f"distance must be 'joint' or 'weighted', got {distance!r}")
@@ -195,8 +195,9 @@ def plan_task(robot: Robot | None, task: Task, **planner: Any) -> Plan:
         bad = np.flatnonzero((start < lo) | (start > hi))
         if len(bad):
             j = int(bad[0])
-            raise TargetError(f"start: joint {j + 1} at {np.degrees(start[j]):.3f} deg is outside its limits "
-                              f"[{np.degrees(lo[j]):.1f}, {np.degrees(hi[j]):.1f}] deg",
+            k, unit = (1.0, "m") if r.joint_kinds[j] == "prismatic" else (180.0 / np.pi, "deg")
+            raise TargetError(f"start: joint {j + 1} at {k * start[j]:.3f} {unit} is outside its limits "
+                              f"[{k * lo[j]:.1f}, {k * hi[j]:.1f}] {unit}",
                               target=-1, name="start", reason="start_outside_limits", pairs=[], solutions=start[None])
         if r.collides(start, env, margin):
             pairs = r.collisions(start, env, margin)

@@ -1,7 +1,6 @@
 //! Shape and finiteness checks, and conversions between NumPy arrays and the core's arrays.
 
 use crate::errors::input;
-use cubearm::DOF;
 use numpy::ndarray::{Array, ArrayD, IxDyn};
 use numpy::{IntoPyArray, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
@@ -29,23 +28,57 @@ fn contiguous<'a>(a: &'a PyReadonlyArrayDyn<'_, f64>) -> std::borrow::Cow<'a, [f
     }
 }
 
-/// The elements of a `(6,)` or `(n, 6)` array in row-major order, checked finite (the buffer
-/// itself when it is C-contiguous), and whether it was a batch.
+/// Joint values of a `(dof,)` or `(n, dof)` array, row-major (the buffer itself when it is
+/// C-contiguous), checked finite.
+pub struct JointRows<'a> {
+    /// The values, row after row.
+    pub flat: std::borrow::Cow<'a, [f64]>,
+    /// Values per row: the robot's dof.
+    pub dof: usize,
+    /// Whether the array was `(n, dof)`.
+    pub batched: bool,
+}
+
+impl JointRows<'_> {
+    /// Number of rows (1 for a `(dof,)` array).
+    pub fn len(&self) -> usize {
+        self.flat.len() / self.dof
+    }
+
+    /// Row `i`.
+    pub fn row(&self, i: usize) -> &[f64] {
+        &self.flat[i * self.dof..(i + 1) * self.dof]
+    }
+
+    /// The shape as Python writes it.
+    pub fn shape(&self) -> String {
+        if self.batched {
+            format!("({}, {})", self.len(), self.dof)
+        } else {
+            format!("({},)", self.dof)
+        }
+    }
+}
+
+/// The elements of a `(dof,)` or `(n, dof)` array in row-major order, checked finite (the
+/// buffer itself when it is C-contiguous), and whether it was a batch. Errors name the argument
+/// and both shapes: `q: expected shape (7,) or (n, 7), got (6,)`.
 pub fn joint_slice<'a>(
     py: Python<'_>,
     name: &str,
     a: &'a PyReadonlyArrayDyn<'_, f64>,
-) -> PyResult<(std::borrow::Cow<'a, [f64]>, bool)> {
+    dof: usize,
+) -> PyResult<JointRows<'a>> {
     let v = a.as_array();
     let s = v.shape();
     let batched = match s {
-        [n] if *n == DOF => false,
-        [_, n] if *n == DOF => true,
+        [n] if *n == dof => false,
+        [_, n] if *n == dof => true,
         _ => {
             return Err(input(
                 py,
                 format!(
-                    "{name}: expected shape (6,) or (n, 6), got {}",
+                    "{name}: expected shape ({dof},) or (n, {dof}), got {}",
                     shape_str(s)
                 ),
             ))
@@ -53,7 +86,7 @@ pub fn joint_slice<'a>(
     };
     let flat = contiguous(a);
     if let Some(i) = flat.iter().position(|x| !x.is_finite()) {
-        let (row, col) = (i / DOF, i % DOF);
+        let (row, col) = (i / dof, i % dof);
         let at = if batched {
             format!("[{row}, {col}]")
         } else {
@@ -64,44 +97,39 @@ pub fn joint_slice<'a>(
             format!("{name}{at} must be finite, got {}", flat[i]),
         ));
     }
-    Ok((flat, batched))
+    Ok(JointRows { flat, dof, batched })
 }
 
-/// Rows of a `(6,)` or `(n, 6)` array, and whether it was a batch.
-pub fn joint_rows(
-    py: Python<'_>,
-    name: &str,
-    a: &PyReadonlyArrayDyn<'_, f64>,
-) -> PyResult<(Vec<[f64; DOF]>, bool)> {
-    let (flat, batched) = joint_slice(py, name, a)?;
-    Ok((
-        flat.chunks_exact(DOF)
-            .map(|c| c.try_into().expect("6"))
-            .collect(),
-        batched,
-    ))
+/// A `(dof,)` vector (a list or array from Python), checked for its length and finiteness.
+pub fn joint_vector(py: Python<'_>, name: &str, v: &[f64], dof: usize) -> PyResult<()> {
+    if v.len() != dof {
+        return Err(input(
+            py,
+            format!("{name}: expected shape ({dof},), got ({},)", v.len()),
+        ));
+    }
+    if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+        return Err(input(
+            py,
+            format!("{name}[{i}] must be finite, got {}", v[i]),
+        ));
+    }
+    Ok(())
 }
 
 /// Checks that several joint arrays have the same batch shape.
-pub fn same_rows(py: Python<'_>, names: &[&str], lens: &[(usize, bool)]) -> PyResult<()> {
-    let shape = |(n, b): (usize, bool)| {
-        if b {
-            format!("({n}, 6)")
-        } else {
-            "(6,)".to_string()
-        }
-    };
-    let first = lens[0];
-    for (k, &l) in lens.iter().enumerate().skip(1) {
-        if l != first {
+pub fn same_rows(py: Python<'_>, names: &[&str], rows: &[&JointRows<'_>]) -> PyResult<()> {
+    let first = rows[0];
+    for (k, r) in rows.iter().enumerate().skip(1) {
+        if (r.len(), r.batched) != (first.len(), first.batched) {
             return Err(input(
                 py,
                 format!(
                     "{} and {} must have the same shape, got {} and {}",
                     names[0],
                     names[k],
-                    shape(first),
-                    shape(l)
+                    first.shape(),
+                    r.shape()
                 ),
             ));
         }

@@ -1,9 +1,9 @@
 //! Collision checking: the robot's boxes against themselves and environment boxes, single or
 //! batch, along a planned spline, and a raw batch OBB-OBB test (for comparisons with FCL).
 //!
-//! Bodies are named as in Python: `"base"`, `"link1"` .. `"link6"`, `"env"`.
+//! Bodies are named as in Python: `"base"`, `"link1"` .. `"link<dof>"`, `"env"`.
 
-use crate::arrays::{joint_rows, output};
+use crate::arrays::{joint_slice, joint_vector, output};
 use crate::errors::{guard, input, to_py};
 use crate::model::PyRobot;
 use crate::spline::PySpline;
@@ -11,7 +11,7 @@ use cubearm::collision::{
     first_collision_along_trajectory, intersect_obb_obb, Body, BoxId, CollisionData,
     CollisionModel, CollisionOptions, Contact, Obb, SkipReason,
 };
-use cubearm::DOF;
+use cubearm::MAX_DOF;
 use nalgebra::{Matrix3, Vector3};
 use numpy::{IntoPyArray, PyArrayDyn, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
@@ -23,16 +23,16 @@ const PARALLEL_MIN: usize = 256;
 /// A box name as Python sees it: (body, index).
 type Named = (&'static str, usize);
 
+/// Link names as Python sees them, `link1` .. `link16`.
+const LINKS: [&str; MAX_DOF] = [
+    "link1", "link2", "link3", "link4", "link5", "link6", "link7", "link8", "link9", "link10",
+    "link11", "link12", "link13", "link14", "link15", "link16",
+];
+
 fn body_name(b: Body) -> &'static str {
     match b {
         Body::Base => "base",
-        Body::Link(1) => "link1",
-        Body::Link(2) => "link2",
-        Body::Link(3) => "link3",
-        Body::Link(4) => "link4",
-        Body::Link(5) => "link5",
-        Body::Link(6) => "link6",
-        Body::Link(_) => "link?",
+        Body::Link(k) => LINKS.get(k.wrapping_sub(1)).copied().unwrap_or("link?"),
         Body::Environment => "env",
     }
 }
@@ -219,7 +219,7 @@ impl PyCollisionModel {
         })
     }
 
-    /// Every robot box as (body, index), base first then links 1 to 6.
+    /// Every robot box as (body, index), base first then links 1 to dof.
     fn box_ids(&self, py: Python<'_>) -> PyResult<Vec<Named>> {
         guard(py, || Ok(self.inner.box_ids().map(named).collect()))
     }
@@ -287,7 +287,7 @@ impl PyCollisionModel {
         })
     }
 
-    /// Whether each configuration collides: q (6,) -> bool; q (n, 6) -> (n,) bool array.
+    /// Whether each configuration collides: q (dof,) -> bool; q (n, dof) -> (n,) bool array.
     /// `env` is (centers (k, 3), rotations (k, 3, 3), half extents (k, 3)) or None.
     #[pyo3(signature = (q, env = None, margin = 0.0))]
     fn check<'py>(
@@ -298,13 +298,14 @@ impl PyCollisionModel {
         margin: f64,
     ) -> PyResult<Bound<'py, PyAny>> {
         guard(py, || {
-            let (rows, batched) = joint_rows(py, "q", &q)?;
+            let m = &self.inner;
+            let rows = joint_slice(py, "q", &q, m.model().dof())?;
             let env = read_env(py, env)?;
             let margin = check_margin(py, margin)?;
-            let m = &self.inner;
-            let out: Vec<bool> = py
-                .detach(|| map_with_data(m, rows.len(), |d, i| m.check(d, &rows[i], &env, margin)));
-            if batched {
+            let out: Vec<bool> = py.detach(|| {
+                map_with_data(m, rows.len(), |d, i| m.check(d, rows.row(i), &env, margin))
+            });
+            if rows.batched {
                 Ok(out.into_pyarray(py).into_any())
             } else {
                 Ok(PyBool::new(py, out[0]).to_owned().into_any())
@@ -312,7 +313,7 @@ impl PyCollisionModel {
         })
     }
 
-    /// Every colliding pair: q (6,) -> list of (a body, a index, b body, b index); q (n, 6) ->
+    /// Every colliding pair: q (dof,) -> list of (a body, a index, b body, b index); q (n, dof) ->
     /// a list of such lists. `factory`, if given, is called with the four fields instead of
     /// building a tuple.
     #[pyo3(signature = (q, env = None, margin = 0.0, factory = None))]
@@ -325,13 +326,14 @@ impl PyCollisionModel {
         factory: Option<Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         guard(py, || {
-            let (rows, batched) = joint_rows(py, "q", &q)?;
+            let m = &self.inner;
+            let rows = joint_slice(py, "q", &q, m.model().dof())?;
+            let batched = rows.batched;
             let env = read_env(py, env)?;
             let margin = check_margin(py, margin)?;
-            let m = &self.inner;
             let found: Vec<Vec<Contact>> = py.detach(|| {
                 map_with_data(m, rows.len(), |d, i| {
-                    m.collisions(d, &rows[i], &env, margin)
+                    m.collisions(d, rows.row(i), &env, margin)
                 })
             });
             let make = |cs: &[Contact]| -> PyResult<Bound<'py, PyList>> {
@@ -357,7 +359,7 @@ impl PyCollisionModel {
         })
     }
 
-    /// Every robot box in the base frame: a dict with `body` (list of m names), `index` (m,),
+    /// Every robot box in the world frame: a dict with `body` (list of m names), `index` (m,),
     /// `center` (m, 3) or (n, m, 3), `rotation` (m, 3, 3) or (n, m, 3, 3), `size` (m, 3) (full
     /// edge lengths), m.
     fn boxes<'py>(
@@ -366,11 +368,13 @@ impl PyCollisionModel {
         q: PyReadonlyArrayDyn<'py, f64>,
     ) -> PyResult<Bound<'py, PyDict>> {
         guard(py, || {
-            let (rows, batched) = joint_rows(py, "q", &q)?;
             let m = &self.inner;
+            let dof = m.model().dof();
+            let rows = joint_slice(py, "q", &q, dof)?;
+            let batched = rows.batched;
             let nb = m.num_boxes();
             let placed: Vec<Vec<(BoxId, Obb)>> =
-                py.detach(|| crate::arrays::map_rows(rows.len(), |i| m.boxes_world(&rows[i])));
+                py.detach(|| crate::arrays::map_rows(rows.len(), |i| m.boxes_world(rows.row(i))));
             let n = rows.len();
             let mut centers = Vec::with_capacity(n * nb * 3);
             let mut rots = Vec::with_capacity(n * nb * 9);
@@ -384,7 +388,7 @@ impl PyCollisionModel {
                     }
                 }
             }
-            let first = m.boxes_world(&[0.0; DOF]);
+            let first = m.boxes_world(&vec![0.0; dof]);
             let sizes: Vec<f64> = first
                 .iter()
                 .flat_map(|(_, b)| (2.0 * b.half_extents).as_slice().to_vec())
@@ -412,10 +416,11 @@ impl PyCollisionModel {
         })
     }
 
-    /// The sampling step (s) of trajectory checks for velocity bounds `v_max` (rad/s) and
-    /// `margin` (m, > 0).
-    fn trajectory_step(&self, py: Python<'_>, v_max: [f64; DOF], margin: f64) -> PyResult<f64> {
+    /// The sampling step (s) of trajectory checks for velocity bounds `v_max` (rad/s, (dof,))
+    /// and `margin` (m, > 0).
+    fn trajectory_step(&self, py: Python<'_>, v_max: Vec<f64>, margin: f64) -> PyResult<f64> {
         guard(py, || {
+            joint_vector(py, "v_max", &v_max, self.inner.model().dof())?;
             self.inner
                 .trajectory_step(&v_max, margin)
                 .map_err(|e| to_py(py, e.into()))
@@ -423,9 +428,10 @@ impl PyCollisionModel {
     }
 
     /// Upper bound of the speed of any box point (m/s) when each joint moves at most at
-    /// `v_max` (rad/s).
-    fn max_point_speed(&self, py: Python<'_>, v_max: [f64; DOF]) -> PyResult<f64> {
+    /// `v_max` (rad/s, (dof,)).
+    fn max_point_speed(&self, py: Python<'_>, v_max: Vec<f64>) -> PyResult<f64> {
         guard(py, || {
+            joint_vector(py, "v_max", &v_max, self.inner.model().dof())?;
             if let Some((j, v)) = v_max
                 .iter()
                 .enumerate()
@@ -444,21 +450,34 @@ impl PyCollisionModel {
     ///
     /// `v_max` (rad/s per joint): bounds of the joint speeds; `None` takes the spline's exact
     /// peak speeds (quadratic per interval) plus 1e-6 relative. Returns a dict: `hit` (None or
-    /// (t s, q (6,) rad, (a body, a index, b body, b index))), `step` (s), `samples`, `v_max`.
+    /// (t s, q (dof,) rad, (a body, a index, b body, b index))), `step` (s), `samples`, `v_max`.
     #[pyo3(signature = (spline, v_max = None, env = None, margin = 0.005))]
     fn first_collision_along_spline<'py>(
         &self,
         py: Python<'py>,
         spline: &PySpline,
-        v_max: Option<[f64; DOF]>,
+        v_max: Option<Vec<f64>>,
         env: Option<EnvArrays<'py>>,
         margin: f64,
     ) -> PyResult<Bound<'py, PyDict>> {
         guard(py, || {
+            let m = &self.inner;
+            let dof = m.model().dof();
             let env = read_env(py, env)?;
             let s = &spline.inner;
+            if s.joints() != dof {
+                return Err(input(
+                    py,
+                    format!(
+                        "spline: expected {dof} joints (the robot's), got {}",
+                        s.joints()
+                    ),
+                ));
+            }
+            if let Some(v) = &v_max {
+                joint_vector(py, "v_max", v, dof)?;
+            }
             let v = v_max.unwrap_or_else(|| spline_peak_speeds(s));
-            let m = &self.inner;
             let step = m
                 .trajectory_step(&v, margin)
                 .map_err(|e| to_py(py, e.into()))?;
@@ -468,11 +487,7 @@ impl PyCollisionModel {
                 first_collision_along_trajectory(
                     m,
                     &mut data,
-                    |t| {
-                        let mut q = [0.0; DOF];
-                        s.position_at(t, &mut q);
-                        q
-                    },
+                    |t, q| s.position_at(t, q),
                     duration,
                     &v,
                     &env,
@@ -509,13 +524,15 @@ impl PyCollisionModel {
 /// Per joint, the largest |velocity| of the spline over all intervals (exact: the velocity is
 /// quadratic on each interval), widened by 1e-6 relative and 1e-9 rad/s absolute so that the
 /// bound is strictly positive and survives rounding.
-fn spline_peak_speeds(s: &cubearm::spline::Spline) -> [f64; DOF] {
-    std::array::from_fn(|j| {
-        let peak = (0..s.interval_count())
-            .map(|i| s.velocity_range(i, j).max_abs().value.abs())
-            .fold(0.0, f64::max);
-        peak * (1.0 + 1e-6) + 1e-9
-    })
+fn spline_peak_speeds(s: &cubearm::spline::Spline) -> Vec<f64> {
+    (0..s.joints())
+        .map(|j| {
+            let peak = (0..s.interval_count())
+                .map(|i| s.velocity_range(i, j).max_abs().value.abs())
+                .fold(0.0, f64::max);
+            peak * (1.0 + 1e-6) + 1e-9
+        })
+        .collect()
 }
 
 /// The separating axis test on pairs of boxes: row i of the A arrays against row i of the B

@@ -1,6 +1,6 @@
 //! Tracking control: gain design and closed-loop runs over the simulated plants.
 
-use crate::arrays::{joint_rows, output, same_rows};
+use crate::arrays::{joint_slice, joint_vector, output, same_rows};
 use crate::errors::{guard, input, to_py};
 use crate::model::PyRobot;
 use crate::spline::PySpline;
@@ -8,7 +8,6 @@ use cubearm::control::{design_gains as core_design, run, RunOptions, Saturation}
 use cubearm::plant::{
     module_current, BusTiming, IdealPlant, Plant, PowerCubeConfig, PowerCubePlant,
 };
-use cubearm::DOF;
 use numpy::{PyArray1, PyArray2, PyArrayDyn, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -44,7 +43,7 @@ fn simulate<'py>(
     t_end: f64,
     period: f64,
     poles: [f64; 2],
-    initial_offset: [f64; DOF],
+    initial_offset: Vec<f64>,
     seed: u64,
     saturation: bool,
     adapt_period: bool,
@@ -52,9 +51,8 @@ fn simulate<'py>(
     current_error: Option<(f64, f64)>,
 ) -> PyResult<Bound<'py, PyDict>> {
     guard(py, || {
-        if initial_offset.iter().any(|v| !v.is_finite()) {
-            return Err(input(py, "initial_offset must be finite".into()));
-        }
+        let dof = robot.inner.dof();
+        joint_vector(py, "initial_offset", &initial_offset, dof)?;
         // bounded work and memory: the ranges of cubearm._bounds (DURATION_S, PERIOD_S) and at
         // most MAX_CYCLES recorded cycles
         if !(t_end.is_finite() && (0.0..=86_400.0).contains(&t_end)) {
@@ -86,30 +84,35 @@ fn simulate<'py>(
         let r = &robot.inner;
         let gains = core_design(period, poles).map_err(|e| to_py(py, e))?;
         let s = &spline.inner;
-        let reference = |t: f64| {
-            let (mut q, mut qd, mut qdd) = ([0.0; DOF], [0.0; DOF], [0.0; DOF]);
-            s.position_at(t, &mut q);
-            s.velocity_at(t, &mut qd);
-            s.acceleration_at(t, &mut qdd);
-            (q, qd, qdd)
+        if s.joints() != dof {
+            return Err(input(
+                py,
+                format!("spline: expected {dof} joints (the robot's), got {}", s.joints()),
+            ));
+        }
+        let reference = |t: f64, q: &mut [f64], qd: &mut [f64], qdd: &mut [f64]| {
+            s.position_at(t, q);
+            s.velocity_at(t, qd);
+            s.acceleration_at(t, qdd);
         };
         let options = RunOptions {
             place: true,
             initial_offset,
             saturation: saturation.then(|| Saturation::from_robot(r)),
-            robot: Some(r),
+            // the predicted current needs the motor model; without one there is none
+            robot: r.has_motor_model().then_some(r),
             adapt_to_measured_period: adapt_period,
         };
         // "clean": exact slots at the design period (the discrete design is then exact); else the
         // paper's bus (16.4 ms, jitter, command latency)
         let timing = if clean {
-            BusTiming::exact(period)
+            BusTiming::exact(period, dof)
         } else {
             BusTiming::paper()
         };
         let result = py.detach(|| -> cubearm::Result<_> {
             let mut p: Box<dyn Plant> = match plant {
-                "ideal" => Box::new(IdealPlant::new(timing, seed)?),
+                "ideal" => Box::new(IdealPlant::new(dof, timing, seed)?),
                 "powercube" => {
                     let mut c = if clean {
                         PowerCubeConfig::clean(r)
@@ -148,7 +151,7 @@ fn simulate<'py>(
         ];
         for (name, get) in fields {
             let rows: Vec<Vec<f64>> = (0..n)
-                .map(|k| (0..DOF).map(|i| get(&j[i])[k]).collect())
+                .map(|k| (0..dof).map(|i| get(&j[i])[k]).collect())
                 .collect();
             d.set_item(name, PyArray2::from_vec2(py, &rows)?)?;
         }
@@ -169,9 +172,10 @@ fn simulate<'py>(
 }
 
 /// Each module's motor current (A) by the paper's model (`igap + kb G |qd| + km |tau| / G`) at
-/// joint velocities `qd` (rad/s) and joint torques `tau` (N m), each (6,) or (n, 6): the one
+/// joint velocities `qd` (rad/s) and joint torques `tau` (N m), each (dof,) or (n, dof): the one
 /// formula, used by the simulated CAN modules and the pre-motion check. `igap` (A), `kb`
-/// (s A / rad) and `km` (A / N m), motor side, (6,) each, replace the robot file's values.
+/// (s A / rad) and `km` (A / N m), motor side, (dof,) each, replace the robot file's values.
+/// Needs the robot's motor model (a ModelError names the joint without one).
 #[pyfunction]
 #[pyo3(signature = (robot, qd, tau, igap = None, kb = None, km = None))]
 fn motor_currents<'py>(
@@ -179,22 +183,25 @@ fn motor_currents<'py>(
     robot: &PyRobot,
     qd: PyReadonlyArrayDyn<'py, f64>,
     tau: PyReadonlyArrayDyn<'py, f64>,
-    igap: Option<[f64; DOF]>,
-    kb: Option<[f64; DOF]>,
-    km: Option<[f64; DOF]>,
+    igap: Option<Vec<f64>>,
+    kb: Option<Vec<f64>>,
+    km: Option<Vec<f64>>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     guard(py, || {
-        let (v, bv) = joint_rows(py, "qd", &qd)?;
-        let (t, bt) = joint_rows(py, "tau", &tau)?;
-        same_rows(py, &["qd", "tau"], &[(v.len(), bv), (t.len(), bt)])?;
+        let dof = robot.inner.dof();
+        let v = joint_slice(py, "qd", &qd, dof)?;
+        let t = joint_slice(py, "tau", &tau, dof)?;
+        same_rows(py, &["qd", "tau"], &[&v, &t])?;
         let mut act: Vec<_> = robot
             .inner
-            .joints
-            .iter()
-            .map(|j| j.actuator.clone())
+            .motors()
+            .map_err(|e| to_py(py, e))?
+            .into_iter()
+            .cloned()
             .collect();
         for (name, values) in [("igap", igap), ("kb", kb), ("km", km)] {
             let Some(values) = values else { continue };
+            joint_vector(py, name, &values, dof)?;
             for (j, &x) in values.iter().enumerate() {
                 if !(x.is_finite() && x >= 0.0) {
                     return Err(input(
@@ -211,15 +218,13 @@ fn motor_currents<'py>(
             }
         }
         let n = v.len();
-        let out: Vec<f64> = v
-            .iter()
-            .zip(&t)
-            .flat_map(|(vr, tr)| {
-                let act = &act;
-                (0..DOF).map(move |j| module_current(&act[j], vr[j], tr[j]))
+        let out: Vec<f64> = (0..n)
+            .flat_map(|i| {
+                let (act, vr, tr) = (&act, v.row(i), t.row(i));
+                (0..dof).map(move |j| module_current(&act[j], vr[j], tr[j]))
             })
             .collect();
-        Ok(output(py, out, n, &[DOF], bv))
+        Ok(output(py, out, n, &[dof], v.batched))
     })
 }
 
@@ -240,19 +245,20 @@ pub struct PyPowerCubeArm {
 
 #[pymethods]
 impl PyPowerCubeArm {
-    /// The arm at rest at q (rad); `seed` seeds the plant's randomness, `clean` drops the
-    /// quantisation, thresholds and current error.
+    /// The arm at rest at q (rad, (dof,)); `seed` seeds the plant's randomness, `clean` drops
+    /// the quantisation, thresholds and current error. Needs the robot's motor model.
     #[new]
     #[pyo3(signature = (robot, q, seed = 0, clean = false))]
     fn new(
         py: Python<'_>,
         robot: &PyRobot,
-        q: [f64; DOF],
+        q: Vec<f64>,
         seed: u64,
         clean: bool,
     ) -> PyResult<Self> {
         guard(py, || {
             let r = &robot.inner;
+            joint_vector(py, "q", &q, r.dof())?;
             let c = if clean {
                 PowerCubeConfig::clean(r)
             } else {
@@ -264,9 +270,12 @@ impl PyPowerCubeArm {
         })
     }
 
-    /// Puts the arm at rest at q (rad) and its clock at 0 s.
-    fn reset(&mut self, py: Python<'_>, q: [f64; DOF]) -> PyResult<()> {
-        guard(py, || self.plant.place(&q).map_err(|e| to_py(py, e)))
+    /// Puts the arm at rest at q (rad, (dof,)) and its clock at 0 s.
+    fn reset(&mut self, py: Python<'_>, q: Vec<f64>) -> PyResult<()> {
+        guard(py, || {
+            joint_vector(py, "q", &q, self.plant.dof())?;
+            self.plant.place(&q).map_err(|e| to_py(py, e))
+        })
     }
 
     /// Module `joint` (0-based) takes the ramp (target rad, velocity rad/s, acceleration rad/s^2).
@@ -289,11 +298,8 @@ impl PyPowerCubeArm {
     }
 
     /// Advances to t (s): (q rad, qd rad/s, per-joint motor currents A from the paper's model).
-    fn advance(
-        &mut self,
-        py: Python<'_>,
-        t: f64,
-    ) -> PyResult<([f64; DOF], [f64; DOF], [f64; DOF])> {
+    #[allow(clippy::type_complexity)]
+    fn advance(&mut self, py: Python<'_>, t: f64) -> PyResult<(Vec<f64>, Vec<f64>, Vec<f64>)> {
         guard(py, || {
             // 1 ms steps: bound the work of one call as cubearm._bounds.DURATION_S bounds a run
             if !(t.is_finite() && (0.0..=86_400.0).contains(&t)) {
@@ -304,19 +310,17 @@ impl PyPowerCubeArm {
             }
             let (q, qd) = self.plant.advance(t).map_err(|e| to_py(py, e))?;
             let tau = self.plant.torque();
-            let r = self.plant.robot();
-            let i = std::array::from_fn(|j| module_current(&r.joints[j].actuator, qd[j], tau[j]));
+            let i = (0..q.len())
+                .map(|j| self.plant.module_current(j, qd[j], tau[j]))
+                .collect();
             Ok((q, qd, i))
         })
     }
 
     /// The set-points of the modules' ramp generators: (positions rad, velocities rad/s). A
     /// module's MOTION and RAMP_END state bits follow its set-point, not the servo's residual.
-    fn set_points(&self, py: Python<'_>) -> PyResult<([f64; DOF], [f64; DOF])> {
-        guard(py, || {
-            let sp = self.plant.set_points();
-            Ok((sp.map(|(p, _)| p), sp.map(|(_, v)| v)))
-        })
+    fn set_points(&self, py: Python<'_>) -> PyResult<(Vec<f64>, Vec<f64>)> {
+        guard(py, || Ok(self.plant.set_points().into_iter().unzip()))
     }
 
     /// The plant's time, s.

@@ -1,43 +1,33 @@
-//! Inverse dynamics, mass matrix and forward dynamics, single or batch.
+//! Inverse dynamics, mass matrix and forward dynamics, single or batch, for any number of joints.
 
-use crate::arrays::{
-    fill_blocks, fill_rows, joint_rows, joint_slice, map_rows, output, same_rows, write_matrix,
-};
+use crate::arrays::{fill_blocks, fill_rows, joint_slice, map_rows, output, same_rows, JointRows};
 use crate::errors::{guard, to_py};
 use crate::model::PyRobot;
-use cubearm::{dynamics as dy, DOF};
+use cubearm::dynamics as dy;
 use numpy::{PyArrayDyn, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
-
-type Rows = Vec<[f64; DOF]>;
 
 /// Rows per call of the core's batch RNEA: a multiple of its four lanes, long enough to make
 /// the call's overhead negligible, short enough to share a batch between the threads.
 const RNEA_BLOCK: usize = 64;
 
-/// Reads named joint arrays of equal shape.
-fn read<'py>(
+/// Reads named joint arrays of the robot's dof and equal shape.
+fn read<'a, 'py>(
     py: Python<'py>,
-    named: &[(&str, &PyReadonlyArrayDyn<'py, f64>)],
-) -> PyResult<(Vec<Rows>, bool)> {
-    let mut all = Vec::new();
-    let mut lens = Vec::new();
-    for (name, a) in named {
-        let (rows, b) = joint_rows(py, name, a)?;
-        lens.push((rows.len(), b));
-        all.push(rows);
-    }
+    dof: usize,
+    named: &[(&str, &'a PyReadonlyArrayDyn<'py, f64>)],
+) -> PyResult<Vec<JointRows<'a>>> {
+    let all = named
+        .iter()
+        .map(|(name, a)| joint_slice(py, name, a, dof))
+        .collect::<PyResult<Vec<_>>>()?;
     let names: Vec<&str> = named.iter().map(|(n, _)| *n).collect();
-    same_rows(py, &names, &lens)?;
-    Ok((all, lens[0].1))
+    let refs: Vec<&JointRows<'_>> = all.iter().collect();
+    same_rows(py, &names, &refs)?;
+    Ok(all)
 }
 
-fn vectors<'py>(py: Python<'py>, v: Rows, batched: bool) -> Bound<'py, PyArrayDyn<f64>> {
-    let n = v.len();
-    output(py, v.into_iter().flatten().collect(), n, &[DOF], batched)
-}
-
-/// Joint torques (N m) for q (rad), qd (rad/s), qdd (rad/s^2); gravity and friction included.
+/// Joint torques (N m; N for prismatic joints) for q, qd, qdd; gravity and friction included.
 #[pyfunction]
 fn rnea<'py>(
     py: Python<'py>,
@@ -49,24 +39,18 @@ fn rnea<'py>(
     guard(py, || {
         // the NumPy buffers themselves, and the core's batch over blocks of rows (four states
         // per vector pass): no copy into rows, no call per state
-        let (q, bq) = joint_slice(py, "q", &q)?;
-        let (qd, bqd) = joint_slice(py, "qd", &qd)?;
-        let (qdd, bqdd) = joint_slice(py, "qdd", &qdd)?;
-        let rows = |a: &[f64], b: bool| (a.len() / DOF, b);
-        same_rows(
-            py,
-            &["q", "qd", "qdd"],
-            &[rows(&q, bq), rows(&qd, bqd), rows(&qdd, bqdd)],
-        )?;
         let r = &robot.inner;
+        let n = r.dof();
+        let a = read(py, n, &[("q", &q), ("qd", &qd), ("qdd", &qdd)])?;
+        let (q, qd, qdd) = (&a[0].flat, &a[1].flat, &a[2].flat);
         Ok(fill_blocks(
             py,
-            q.len() / DOF,
-            &[DOF],
-            bq,
+            a[0].len(),
+            &[n],
+            a[0].batched,
             RNEA_BLOCK,
             |first, out| {
-                let span = first * DOF..first * DOF + out.len();
+                let span = first * n..first * n + out.len();
                 dy::rnea_batch(r, &q[span.clone()], &qd[span.clone()], &qdd[span], out)
             },
         ))
@@ -81,11 +65,15 @@ fn gravity<'py>(
     q: PyReadonlyArrayDyn<'py, f64>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     guard(py, || {
-        let (a, b) = read(py, &[("q", &q)])?;
         let r = &robot.inner;
-        Ok(fill_rows(py, a[0].len(), &[DOF], b, |i, out| {
-            out.copy_from_slice(&dy::gravity(r, &a[0][i]))
-        }))
+        let a = read(py, r.dof(), &[("q", &q)])?;
+        Ok(fill_rows(
+            py,
+            a[0].len(),
+            &[r.dof()],
+            a[0].batched,
+            |i, out| out.copy_from_slice(&dy::gravity(r, a[0].row(i))),
+        ))
     })
 }
 
@@ -98,11 +86,15 @@ fn coriolis<'py>(
     qd: PyReadonlyArrayDyn<'py, f64>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     guard(py, || {
-        let (a, b) = read(py, &[("q", &q), ("qd", &qd)])?;
         let r = &robot.inner;
-        Ok(fill_rows(py, a[0].len(), &[DOF], b, |i, out| {
-            out.copy_from_slice(&dy::coriolis(r, &a[0][i], &a[1][i]))
-        }))
+        let a = read(py, r.dof(), &[("q", &q), ("qd", &qd)])?;
+        Ok(fill_rows(
+            py,
+            a[0].len(),
+            &[r.dof()],
+            a[0].batched,
+            |i, out| out.copy_from_slice(&dy::coriolis(r, a[0].row(i), a[1].row(i))),
+        ))
     })
 }
 
@@ -115,15 +107,19 @@ fn nonlinear_effects<'py>(
     qd: PyReadonlyArrayDyn<'py, f64>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     guard(py, || {
-        let (a, b) = read(py, &[("q", &q), ("qd", &qd)])?;
         let r = &robot.inner;
-        Ok(fill_rows(py, a[0].len(), &[DOF], b, |i, out| {
-            out.copy_from_slice(&dy::nonlinear_effects(r, &a[0][i], &a[1][i]))
-        }))
+        let a = read(py, r.dof(), &[("q", &q), ("qd", &qd)])?;
+        Ok(fill_rows(
+            py,
+            a[0].len(),
+            &[r.dof()],
+            a[0].batched,
+            |i, out| out.copy_from_slice(&dy::nonlinear_effects(r, a[0].row(i), a[1].row(i))),
+        ))
     })
 }
 
-/// Joint-space inertia matrices (CRBA), kg m^2: (6, 6) or (n, 6, 6).
+/// Joint-space inertia matrices (CRBA): (dof, dof) or (n, dof, dof).
 #[pyfunction]
 fn mass_matrix<'py>(
     py: Python<'py>,
@@ -131,15 +127,20 @@ fn mass_matrix<'py>(
     q: PyReadonlyArrayDyn<'py, f64>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     guard(py, || {
-        let (a, b) = read(py, &[("q", &q)])?;
         let r = &robot.inner;
-        Ok(fill_rows(py, a[0].len(), &[DOF, DOF], b, |i, out| {
-            write_matrix(&dy::mass_matrix(r, &a[0][i]), out)
-        }))
+        let n = r.dof();
+        let a = read(py, n, &[("q", &q)])?;
+        Ok(fill_rows(
+            py,
+            a[0].len(),
+            &[n, n],
+            a[0].batched,
+            |i, out| dy::mass_matrix_into(r, a[0].row(i), out),
+        ))
     })
 }
 
-/// Joint accelerations (rad/s^2) for torques tau (N m) at q (rad), qd (rad/s).
+/// Joint accelerations for torques tau at q, qd.
 #[pyfunction]
 fn forward_dynamics<'py>(
     py: Python<'py>,
@@ -149,16 +150,25 @@ fn forward_dynamics<'py>(
     tau: PyReadonlyArrayDyn<'py, f64>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     guard(py, || {
-        let (a, b) = read(py, &[("q", &q), ("qd", &qd), ("tau", &tau)])?;
         let r = &robot.inner;
-        let out: cubearm::Result<Rows> = py.detach(|| {
+        let n = r.dof();
+        let a = read(py, n, &[("q", &q), ("qd", &qd), ("tau", &tau)])?;
+        let out: cubearm::Result<Vec<cubearm::JointVec>> = py.detach(|| {
             map_rows(a[0].len(), |i| {
-                dy::forward_dynamics(r, &a[0][i], &a[1][i], &a[2][i])
+                dy::forward_dynamics(r, a[0].row(i), a[1].row(i), a[2].row(i))
             })
             .into_iter()
             .collect()
         });
-        Ok(vectors(py, out.map_err(|e| to_py(py, e))?, b))
+        let rows = out.map_err(|e| to_py(py, e))?;
+        let k = rows.len();
+        Ok(output(
+            py,
+            rows.into_iter().flatten().collect(),
+            k,
+            &[n],
+            a[0].batched,
+        ))
     })
 }
 

@@ -26,14 +26,7 @@ pub fn to_py(py: Python<'_>, e: Error) -> PyErr {
             py_error(py, "ModelError", msg, &[("origin", origin), ("key", key)])
         }
         Error::Input(_) => py_error(py, "InputError", msg, &[]),
-        Error::Ik(status) => {
-            let reason = match status {
-                cubearm::ik::IkStatus::OutOfReach(_) => "out_of_reach",
-                cubearm::ik::IkStatus::OutsideLimits(_) => "outside_limits",
-                cubearm::ik::IkStatus::Solved(_) => "solved",
-            };
-            py_error(py, "IkError", msg, &[("reason", reason.into())])
-        }
+        Error::Ik(status) => py_error(py, "IkError", msg, &[("reason", status.reason().into())]),
         Error::Dynamics(_) => py_error(py, "DynamicsError", msg, &[]),
         Error::Plan(_) => py_error(py, "PlanningError", msg, &[]),
         Error::Collision(_) => py_error(py, "CollisionError", msg, &[]),

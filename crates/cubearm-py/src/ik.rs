@@ -1,10 +1,10 @@
-//! Closed-form inverse kinematics, single or batch.
+//! Inverse kinematics (dispatched on the arm's class), single or batch, tool poses in the world.
 
-use crate::arrays::{joint_rows, map_blocks, map_rows, output, poses};
+use crate::arrays::{joint_slice, joint_vector, map_blocks, map_rows, output, poses};
 use crate::errors::{guard, input, to_py};
 use crate::model::PyRobot;
-use cubearm::ik::{ik_into, ik_nearest as core_nearest, IkStatus};
-use cubearm::{Error, Frame, DOF};
+use cubearm::ik::{ik_into, ik_nearest as core_nearest, IkSolutions, IkStatus};
+use cubearm::{Error, Frame};
 use numpy::{PyArrayDyn, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
 use pyo3::types::PyList;
@@ -36,19 +36,21 @@ fn frames(py: Python<'_>, t: &PyReadonlyArrayDyn<'_, f64>) -> PyResult<(Vec<Fram
     Ok((out, batched))
 }
 
+/// One reference row per pose, flat (`n * dof` values).
 fn reference(
     py: Python<'_>,
     q_ref: Option<PyReadonlyArrayDyn<'_, f64>>,
     n: usize,
-) -> PyResult<Vec<[f64; DOF]>> {
+    dof: usize,
+) -> PyResult<Vec<f64>> {
     match q_ref {
-        None => Ok(vec![[0.0; DOF]; n]),
+        None => Ok(vec![0.0; n * dof]),
         Some(a) => {
-            let (rows, batched) = joint_rows(py, "q_ref", &a)?;
-            if !batched {
-                Ok(vec![rows[0]; n])
+            let rows = joint_slice(py, "q_ref", &a, dof)?;
+            if !rows.batched {
+                Ok(rows.row(0).repeat(n))
             } else if rows.len() == n {
-                Ok(rows)
+                Ok(rows.flat.into_owned())
             } else {
                 Err(input(
                     py,
@@ -62,7 +64,7 @@ fn reference(
     }
 }
 
-/// Every solution within the joint limits: T (4, 4) -> (k, 6); T (n, 4, 4) -> list of (k, 6).
+/// Every solution within the joint limits: T (4, 4) -> (k, dof); T (n, 4, 4) -> list of (k, dof).
 #[pyfunction]
 #[pyo3(signature = (robot, t, q_ref = None))]
 fn ik<'py>(
@@ -72,16 +74,16 @@ fn ik<'py>(
     q_ref: Option<PyReadonlyArrayDyn<'py, f64>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     guard(py, || {
-        let (fs, batched) = frames(py, &t)?;
-        let refs = reference(py, q_ref, fs.len())?;
         let r = &robot.inner;
+        let (fs, batched) = frames(py, &t)?;
+        let refs = reference(py, q_ref, fs.len(), r.dof())?;
         let sols = solve_all(py, r, &fs, &refs);
-        let arr = |s: &Vec<[f64; DOF]>| {
+        let arr = |s: &IkSolutions| {
             output(
                 py,
-                s.iter().flatten().copied().collect(),
+                s.as_flat().to_vec(),
                 s.len(),
-                &[s.len(), DOF],
+                &[s.len(), r.dof()],
                 false,
             )
         };
@@ -97,22 +99,18 @@ fn ik<'py>(
     })
 }
 
-fn solve_all(
-    py: Python<'_>,
-    r: &cubearm::Robot,
-    fs: &[Frame],
-    refs: &[[f64; DOF]],
-) -> Vec<Vec<[f64; DOF]>> {
+fn solve_all(py: Python<'_>, r: &cubearm::Robot, fs: &[Frame], refs: &[f64]) -> Vec<IkSolutions> {
+    let n = r.dof();
     py.detach(|| {
         map_rows(fs.len(), |i| {
-            let mut buf = Vec::with_capacity(8);
-            ik_into(r, &fs[i], &refs[i], &mut buf);
+            let mut buf = IkSolutions::with_capacity(n, 8);
+            ik_into(r, &fs[i], &refs[i * n..(i + 1) * n], &mut buf);
             buf
         })
     })
 }
 
-/// Every solution of a batch of poses as one array: T (n, 4, 4) -> (q (total, 6), index
+/// Every solution of a batch of poses as one array: T (n, 4, 4) -> (q (total, dof), index
 /// (total,)), `index[k]` the pose of solution k. No per-pose Python objects.
 #[pyfunction]
 #[pyo3(signature = (robot, t, q_ref = None))]
@@ -127,21 +125,22 @@ fn ik_batch<'py>(
     Bound<'py, numpy::PyArray1<i64>>,
 )> {
     guard(py, || {
+        let r = &robot.inner;
+        let dof = r.dof();
         let (ms, batched) = poses(py, "T", &t)?;
-        let refs = reference(py, q_ref, ms.len())?;
+        let refs = reference(py, q_ref, ms.len(), dof)?;
         // Blocks of 64 poses, each checked and solved into one buffer on all cores: no
         // allocation per pose, and the serial part is one copy per block (the per-pose Vecs,
         // the serial pose checks and flattening were a third of a 2-thread batch).
-        let r = &robot.inner;
         type Block = Result<(Vec<f64>, Vec<i64>), (usize, Error)>;
         let blocks: Vec<Block> = py.detach(|| {
             map_blocks(ms.len(), BLOCK, |range| {
                 let (mut q, mut index) = (Vec::new(), Vec::new());
-                let mut buf = Vec::with_capacity(16);
+                let mut buf = IkSolutions::with_capacity(dof, 16);
                 for i in range {
                     let f = Frame::from_matrix(&ms[i]).map_err(|e| (i, e))?;
-                    ik_into(r, &f, &refs[i], &mut buf);
-                    q.extend(buf.iter().flatten());
+                    ik_into(r, &f, &refs[i * dof..(i + 1) * dof], &mut buf);
+                    q.extend_from_slice(buf.as_flat());
                     index.extend(std::iter::repeat_n(i as i64, buf.len()));
                 }
                 Ok((q, index))
@@ -152,28 +151,24 @@ fn ik_batch<'py>(
             .collect::<Result<Vec<_>, _>>()
             .map_err(|(i, e)| pose_error(py, batched, i, &e))?;
         let total: usize = blocks.iter().map(|b| b.1.len()).sum();
-        let (mut q, mut index) = (Vec::with_capacity(total * DOF), Vec::with_capacity(total));
+        let (mut q, mut index) = (Vec::with_capacity(total * dof), Vec::with_capacity(total));
         for (bq, bi) in &blocks {
             q.extend_from_slice(bq);
             index.extend_from_slice(bi);
         }
         Ok((
-            output(py, q, total, &[total, DOF], false),
+            output(py, q, total, &[total, dof], false),
             numpy::PyArray1::from_vec(py, index),
         ))
     })
 }
 
 fn status_tuple(s: &IkStatus) -> (&'static str, String, usize) {
-    match s {
-        IkStatus::Solved(n) => ("solved", s.to_string(), *n),
-        IkStatus::OutOfReach(_) => ("out_of_reach", s.to_string(), 0),
-        IkStatus::OutsideLimits(_) => ("outside_limits", s.to_string(), 0),
-    }
+    (s.reason(), s.to_string(), s.count())
 }
 
 /// Why a pose has (no) solutions: `(reason, message, count)`, reason one of `solved`,
-/// `out_of_reach`, `outside_limits`; a list of those for a batch.
+/// `out_of_reach`, `outside_limits`, `unsupported`; a list of those for a batch.
 #[pyfunction]
 fn ik_status<'py>(
     py: Python<'py>,
@@ -183,11 +178,10 @@ fn ik_status<'py>(
     guard(py, || {
         let (fs, batched) = frames(py, &t)?;
         let r = &robot.inner;
+        let zero = vec![0.0; r.dof()];
         let st: Vec<IkStatus> = py.detach(|| {
-            let mut buf = Vec::with_capacity(8);
-            fs.iter()
-                .map(|f| ik_into(r, f, &[0.0; DOF], &mut buf))
-                .collect()
+            let mut buf = IkSolutions::with_capacity(r.dof(), 8);
+            fs.iter().map(|f| ik_into(r, f, &zero, &mut buf)).collect()
         });
         if batched {
             let l = PyList::empty(py);
@@ -201,7 +195,7 @@ fn ik_status<'py>(
     })
 }
 
-/// The valid solution nearest to `q_ref`: T (4, 4) -> (6,); T (n, 4, 4) -> (n, 6).
+/// The valid solution nearest to `q_ref`: T (4, 4) -> (dof,); T (n, 4, 4) -> (n, dof).
 /// Raises `IkError` naming the pose when one has no valid solution.
 #[pyfunction]
 #[pyo3(signature = (robot, t, q_ref, weights = None))]
@@ -210,17 +204,21 @@ fn ik_nearest<'py>(
     robot: &PyRobot,
     t: PyReadonlyArrayDyn<'py, f64>,
     q_ref: PyReadonlyArrayDyn<'py, f64>,
-    weights: Option<[f64; DOF]>,
+    weights: Option<Vec<f64>>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     guard(py, || {
-        let (fs, batched) = frames(py, &t)?;
-        let refs = reference(py, Some(q_ref), fs.len())?;
         let r = &robot.inner;
-        let res: Result<Vec<[f64; DOF]>, (usize, Error)> = py.detach(|| {
+        let dof = r.dof();
+        if let Some(w) = &weights {
+            joint_vector(py, "weights", w, dof)?;
+        }
+        let (fs, batched) = frames(py, &t)?;
+        let refs = reference(py, Some(q_ref), fs.len(), dof)?;
+        let res: Result<Vec<cubearm::JointVec>, (usize, Error)> = py.detach(|| {
             fs.iter()
-                .zip(&refs)
+                .zip(refs.chunks_exact(dof))
                 .enumerate()
-                .map(|(i, (f, q0))| core_nearest(r, f, q0, weights.as_ref()).map_err(|e| (i, e)))
+                .map(|(i, (f, q0))| core_nearest(r, f, q0, weights.as_deref()).map_err(|e| (i, e)))
                 .collect()
         });
         match res {
@@ -228,7 +226,7 @@ fn ik_nearest<'py>(
                 py,
                 v.iter().flatten().copied().collect(),
                 v.len(),
-                &[DOF],
+                &[dof],
                 batched,
             )),
             Err((i, e)) => {

@@ -1,13 +1,14 @@
-//! Forward kinematics and the Jacobian, single or batch.
+//! Forward kinematics and the Jacobian, single or batch, for any number of joints.
 
-use crate::arrays::{fill_rows, joint_rows, write_matrix};
+use crate::arrays::{fill_rows, joint_slice, write_matrix};
 use crate::errors::guard;
 use crate::model::PyRobot;
 use cubearm::kinematics;
+use cubearm::{Frame, MAX_DOF};
 use numpy::{PyArrayDyn, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
 
-/// Flange poses: q (6,) -> (4, 4); q (n, 6) -> (n, 4, 4).
+/// Tool poses in the world frame: q (dof,) -> (4, 4); q (n, dof) -> (n, 4, 4).
 #[pyfunction]
 fn fk<'py>(
     py: Python<'py>,
@@ -15,15 +16,19 @@ fn fk<'py>(
     q: PyReadonlyArrayDyn<'py, f64>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     guard(py, || {
-        let (rows, batched) = joint_rows(py, "q", &q)?;
         let r = &robot.inner;
-        Ok(fill_rows(py, rows.len(), &[4, 4], batched, |i, out| {
-            write_matrix(&kinematics::fk(r, &rows[i]).to_matrix(), out)
-        }))
+        let rows = joint_slice(py, "q", &q, r.dof())?;
+        Ok(fill_rows(
+            py,
+            rows.len(),
+            &[4, 4],
+            rows.batched,
+            |i, out| write_matrix(&kinematics::fk(r, rows.row(i)).to_matrix(), out),
+        ))
     })
 }
 
-/// Link poses: q (6,) -> (6, 4, 4); q (n, 6) -> (n, 6, 4, 4).
+/// Link poses in the world frame: q (dof,) -> (dof, 4, 4); q (n, dof) -> (n, dof, 4, 4).
 #[pyfunction]
 fn link_poses<'py>(
     py: Python<'py>,
@@ -31,17 +36,27 @@ fn link_poses<'py>(
     q: PyReadonlyArrayDyn<'py, f64>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     guard(py, || {
-        let (rows, batched) = joint_rows(py, "q", &q)?;
         let r = &robot.inner;
-        Ok(fill_rows(py, rows.len(), &[6, 4, 4], batched, |i, out| {
-            for (k, f) in kinematics::link_poses(r, &rows[i]).iter().enumerate() {
-                write_matrix(&f.to_matrix(), &mut out[16 * k..16 * (k + 1)]);
-            }
-        }))
+        let n = r.dof();
+        let rows = joint_slice(py, "q", &q, n)?;
+        Ok(fill_rows(
+            py,
+            rows.len(),
+            &[n, 4, 4],
+            rows.batched,
+            |i, out| {
+                let mut poses = [Frame::identity(); MAX_DOF];
+                kinematics::link_poses_into(r, rows.row(i), &mut poses);
+                for (k, f) in poses[..n].iter().enumerate() {
+                    write_matrix(&f.to_matrix(), &mut out[16 * k..16 * (k + 1)]);
+                }
+            },
+        ))
     })
 }
 
-/// Geometric Jacobians in the base frame: (6, 6) or (n, 6, 6); rows [linear; angular].
+/// Geometric Jacobians of the tool frame in world axes: (6, dof) or (n, 6, dof); rows [linear;
+/// angular].
 #[pyfunction]
 fn jacobian<'py>(
     py: Python<'py>,
@@ -49,11 +64,16 @@ fn jacobian<'py>(
     q: PyReadonlyArrayDyn<'py, f64>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     guard(py, || {
-        let (rows, batched) = joint_rows(py, "q", &q)?;
         let r = &robot.inner;
-        Ok(fill_rows(py, rows.len(), &[6, 6], batched, |i, out| {
-            write_matrix(&kinematics::jacobian(r, &rows[i]), out)
-        }))
+        let n = r.dof();
+        let rows = joint_slice(py, "q", &q, n)?;
+        Ok(fill_rows(
+            py,
+            rows.len(),
+            &[6, n],
+            rows.batched,
+            |i, out| kinematics::jacobian_into(r, rows.row(i), out),
+        ))
     })
 }
 

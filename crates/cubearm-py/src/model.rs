@@ -1,4 +1,5 @@
-//! The native `Robot`: a frozen wrapper of the core's constant `cubearm::Robot`.
+//! The native `Robot`: a frozen wrapper of the core's `cubearm::Robot` (a model with its IK
+//! solver and dynamics constants).
 
 use crate::errors::{guard, input, to_py};
 use cubearm::model::{builtin_names, builtin_toml, Inertial, Obb};
@@ -18,6 +19,11 @@ fn vec3(v: &Vector3<f64>) -> [f64; 3] {
 }
 
 fn mat3(m: &Matrix3<f64>) -> [[f64; 3]; 3] {
+    std::array::from_fn(|i| std::array::from_fn(|j| m[(i, j)]))
+}
+
+fn mat4(f: &cubearm::Frame) -> [[f64; 4]; 4] {
+    let m = f.to_matrix();
     std::array::from_fn(|i| std::array::from_fn(|j| m[(i, j)]))
 }
 
@@ -100,6 +106,24 @@ impl PyRobot {
         })
     }
 
+    /// Number of joints.
+    #[getter]
+    fn dof(&self) -> usize {
+        self.inner.dof()
+    }
+
+    /// The IK class the solver recognised: `opw` or `unsupported`.
+    #[getter]
+    fn ik_class(&self) -> &'static str {
+        self.inner.ik_solver().name()
+    }
+
+    /// Whether every joint has a motor model.
+    #[getter]
+    fn has_motor_model(&self) -> bool {
+        self.inner.has_motor_model()
+    }
+
     /// Everything in the robot, SI units, as plain Python data.
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         guard(py, || {
@@ -107,30 +131,46 @@ impl PyRobot {
             let d = PyDict::new(py);
             d.set_item("name", &r.name)?;
             d.set_item("description", &r.description)?;
+            d.set_item("dof", r.dof())?;
             d.set_item("gravity", vec3(&r.gravity))?;
+            d.set_item("base", mat4(&r.base))?;
+            d.set_item("tool", mat4(&r.tool))?;
+            d.set_item("ik_class", r.ik_solver().name())?;
+            if let cubearm::ik::IkSolver::Unsupported(why) = r.ik_solver() {
+                d.set_item("ik_unsupported", why)?;
+            }
             let joints = PyList::empty(py);
             for j in &r.joints {
                 let jd = PyDict::new(py);
                 jd.set_item("name", &j.name)?;
+                jd.set_item("kind", j.kind.name())?;
+                jd.set_item("continuous", j.limits.is_continuous())?;
                 jd.set_item("alpha", j.mdh.alpha)?;
                 jd.set_item("a", j.mdh.a)?;
                 jd.set_item("d", j.mdh.d)?;
                 jd.set_item("theta_offset", j.mdh.theta_offset)?;
-                jd.set_item("q_min", j.q_min)?;
-                jd.set_item("q_max", j.q_max)?;
-                let a = &j.actuator;
-                let ad = PyDict::new(py);
-                ad.set_item("module", &a.module)?;
-                ad.set_item("max_velocity", a.max_velocity)?;
-                ad.set_item("max_acceleration", a.max_acceleration)?;
-                ad.set_item("max_jerk", a.max_jerk)?;
-                ad.set_item("max_current", a.max_current)?;
-                ad.set_item("max_torque", a.max_torque)?;
-                ad.set_item("gear_ratio", a.gear_ratio)?;
-                ad.set_item("igap", a.igap)?;
-                ad.set_item("kb", a.kb)?;
-                ad.set_item("km", a.km)?;
-                jd.set_item("actuator", ad)?;
+                jd.set_item("q_min", j.limits.q_min)?;
+                jd.set_item("q_max", j.limits.q_max)?;
+                let l = &j.limits;
+                let ld = PyDict::new(py);
+                ld.set_item("velocity", l.velocity)?;
+                ld.set_item("acceleration", l.acceleration)?;
+                ld.set_item("jerk", l.jerk)?;
+                ld.set_item("effort", l.effort)?;
+                jd.set_item("limits", ld)?;
+                match &j.motor {
+                    None => jd.set_item("motor", py.None())?,
+                    Some(m) => {
+                        let md = PyDict::new(py);
+                        md.set_item("module", &m.module)?;
+                        md.set_item("max_current", m.max_current)?;
+                        md.set_item("gear_ratio", m.gear_ratio)?;
+                        md.set_item("igap", m.igap)?;
+                        md.set_item("kb", m.kb)?;
+                        md.set_item("km", m.km)?;
+                        jd.set_item("motor", md)?;
+                    }
+                }
                 jd.set_item("link", inertial_dict(py, &j.link)?)?;
                 let fd = PyDict::new(py);
                 fd.set_item("viscous", j.friction.viscous)?;

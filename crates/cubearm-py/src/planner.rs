@@ -8,7 +8,7 @@ use cubearm::planner::{
     dense_check, t_star, total_current, CandidateKind, CurrentMode, JointLimits, Limits, Options,
     Problem, Weights,
 };
-use cubearm::{Robot, DOF};
+use cubearm::Robot;
 use numpy::{PyArrayDyn, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -17,27 +17,58 @@ use pyo3::types::PyDict;
 /// A NumPy float64 array returned to Python.
 type Array<'py> = Bound<'py, PyArrayDyn<f64>>;
 
-/// Per-joint limits (SI).
-type JointArrays = ([f64; DOF], [f64; DOF], [f64; DOF], [f64; DOF], [f64; DOF]);
+/// Per-joint limits (SI): velocity, acceleration, jerk, position min and max, each (dof,).
+type JointArrays = (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>);
 
-fn limits(robot: &Robot, l: &JointArrays, current: f64) -> cubearm::Result<Limits> {
-    let joints = (0..DOF)
+/// The planner's limits of `robot` from the per-joint arrays `l` and the current limit
+/// `current` (A). With `current` the motor model of every joint is needed (an error names the
+/// first joint without one); without, the current coefficients are never read (zero).
+fn limits(
+    py: Python<'_>,
+    robot: &Robot,
+    l: &JointArrays,
+    current: Option<f64>,
+) -> PyResult<Limits> {
+    let n = robot.dof();
+    for (name, v) in [
+        ("velocity limits", &l.0),
+        ("acceleration limits", &l.1),
+        ("jerk limits", &l.2),
+        ("position minima", &l.3),
+        ("position maxima", &l.4),
+    ] {
+        if v.len() != n {
+            return Err(input(
+                py,
+                format!("{name}: expected shape ({n},), got ({},)", v.len()),
+            ));
+        }
+    }
+    let joints = (0..n)
         .map(|j| {
-            let a = &robot.joints[j].actuator;
-            JointLimits {
+            let (i_gap, kb, km, gear) = match current {
+                None => (0.0, 0.0, 0.0, 1.0),
+                Some(_) => {
+                    let m = robot.motor(j)?;
+                    (m.igap, m.kb, m.km, m.gear_ratio)
+                }
+            };
+            Ok(JointLimits {
                 velocity: l.0[j],
                 acceleration: l.1[j],
                 jerk: l.2[j],
                 position_min: l.3[j],
                 position_max: l.4[j],
-                i_gap: a.igap,
-                kb: a.kb,
-                km: a.km,
-                gear: a.gear_ratio,
-            }
+                i_gap,
+                kb,
+                km,
+                gear,
+            })
         })
-        .collect();
-    Ok(Limits::new(joints, current)?)
+        .collect::<cubearm::Result<Vec<_>>>()
+        .map_err(|e| to_py(py, e))?;
+    // with no current rows the limit is never read; any valid value will do
+    Limits::new(joints, current.unwrap_or(1.0)).map_err(|e| to_py(py, e.into()))
 }
 
 fn kind_name(k: CandidateKind) -> String {
@@ -58,8 +89,8 @@ pub struct PyPlanProblem {
 
 #[pymethods]
 impl PyPlanProblem {
-    /// Args: robot; via_points (m + 1, 6) rad; limits (velocity, acceleration, jerk, position
-    /// min, position max), each (6,), SI; current_limit A (None: no current rows); kt, kj;
+    /// Args: robot; via_points (m + 1, dof) rad; limits (velocity, acceleration, jerk, position
+    /// min, position max), each (dof,), SI; current_limit A (None: no current rows); kt, kj;
     /// current_mode "candidates" | "dense"; dense_samples per interval; abs_torque.
     #[new]
     #[pyo3(signature = (robot, via_points, limits_si, current_limit, kt, kj, current_mode, dense_samples, abs_torque))]
@@ -77,7 +108,7 @@ impl PyPlanProblem {
         abs_torque: bool,
     ) -> PyResult<Self> {
         guard(py, || {
-            let via = via_matrix(py, &via_points)?;
+            let via = via_matrix(py, &via_points, robot.inner.dof())?;
             // the work per evaluation grows with it: the same range as cubearm._bounds.DENSE_SAMPLES
             if !(2..=1000).contains(&dense_samples) {
                 return Err(input(
@@ -98,9 +129,7 @@ impl PyPlanProblem {
                     ))
                 }
             };
-            // with no current rows the limit is never read; any valid value will do
-            let lim = limits(&robot.inner, &limits_si, current_limit.unwrap_or(1.0))
-                .map_err(|e| to_py(py, e))?;
+            let lim = limits(py, &robot.inner, &limits_si, current_limit)?;
             let options = Options {
                 abs_torque,
                 current: mode,
@@ -197,7 +226,7 @@ fn spline_t_star(
     spline: &PySpline,
 ) -> PyResult<Vec<(f64, String, f64)>> {
     guard(py, || {
-        let l = limits(&robot.inner, &robot_limits(&robot.inner), 1.0).map_err(|e| to_py(py, e))?;
+        let l = limits(py, &robot.inner, &robot_limits(&robot.inner), Some(1.0))?;
         Ok((0..spline.inner.interval_count())
             .map(|i| {
                 let c = t_star(&spline.inner, &l, i);
@@ -208,13 +237,15 @@ fn spline_t_star(
 }
 
 fn robot_limits(r: &Robot) -> JointArrays {
-    let f = |g: &dyn Fn(usize) -> f64| std::array::from_fn(g);
+    let f = |g: &dyn Fn(&cubearm::model::JointLimits) -> f64| {
+        r.joints.iter().map(|j| g(&j.limits)).collect()
+    };
     (
-        f(&|j| r.joints[j].actuator.max_velocity),
-        f(&|j| r.joints[j].actuator.max_acceleration),
-        f(&|j| r.joints[j].actuator.max_jerk),
-        f(&|j| r.joints[j].q_min),
-        f(&|j| r.joints[j].q_max),
+        f(&|l| l.velocity),
+        f(&|l| l.acceleration),
+        f(&|l| l.jerk),
+        f(&|l| l.q_min),
+        f(&|l| l.q_max),
     )
 }
 
@@ -233,14 +264,21 @@ fn spline_current<'py>(
             return Err(input(py, format!("t[{i}] must be finite, got {}", t[i])));
         }
         let r = &robot.inner;
-        let l = limits(r, &robot_limits(r), 1.0).map_err(|e| to_py(py, e))?;
+        let l = limits(py, r, &robot_limits(r), Some(1.0))?;
         let s = &spline.inner;
+        let n = r.dof();
+        if s.joints() != n {
+            return Err(input(
+                py,
+                format!("spline: expected {n} joints (the robot's), got {}", s.joints()),
+            ));
+        }
         let (vel, total): (Vec<f64>, Vec<f64>) = py.detach(|| {
-            let mut qd = [0.0; DOF];
+            let mut qd = vec![0.0; n];
             t.iter()
                 .map(|&x| {
                     s.velocity_at(x, &mut qd);
-                    let v: f64 = (0..DOF)
+                    let v: f64 = (0..n)
                         .map(|j| l.joint(j).i_gap + l.joint(j).velocity_weight() * qd[j].abs())
                         .sum();
                     (v, total_current(s, &l, r, abs_torque, x))
@@ -276,7 +314,7 @@ fn spline_dense_check<'py>(
                 format!("rate_hz must be a finite number in [1, 100000] Hz, got {rate_hz}"),
             ));
         }
-        let samples = spline.inner.duration() * rate_hz * DOF as f64;
+        let samples = spline.inner.duration() * rate_hz * spline.inner.joints() as f64;
         if samples > MAX_JOINT_SAMPLES {
             return Err(input(
                 py,
@@ -286,7 +324,7 @@ fn spline_dense_check<'py>(
                 ),
             ));
         }
-        let l = limits(&robot.inner, &limits_si, current_limit).map_err(|e| to_py(py, e))?;
+        let l = limits(py, &robot.inner, &limits_si, Some(current_limit))?;
         let rep = py
             .detach(|| dense_check(&spline.inner, &l, rate_hz, &robot.inner))
             .map_err(|e| to_py(py, e.into()))?;

@@ -3,7 +3,6 @@
 use crate::arrays::output;
 use crate::errors::{guard, input, to_py};
 use cubearm::spline::Spline;
-use cubearm::DOF;
 use nalgebra::DMatrix;
 use numpy::{PyArrayDyn, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
@@ -14,14 +13,25 @@ pub struct PySpline {
     pub inner: Spline,
 }
 
-/// Reads an `(m + 1, 6)` via-point array (rad), checked finite.
-pub fn via_matrix(py: Python<'_>, via: &PyReadonlyArrayDyn<'_, f64>) -> PyResult<DMatrix<f64>> {
+/// Reads an `(m + 1, joints)` via-point array (rad), checked finite; `joints` 0 takes any
+/// count of at least 1.
+pub fn via_matrix(
+    py: Python<'_>,
+    via: &PyReadonlyArrayDyn<'_, f64>,
+    joints: usize,
+) -> PyResult<DMatrix<f64>> {
     let v = via.as_array();
     let s = v.shape();
-    if s.len() != 2 || s[1] != DOF {
+    let ok = s.len() == 2 && s[1] >= 1 && (joints == 0 || s[1] == joints);
+    if !ok {
+        let want = if joints == 0 {
+            "(m + 1, joints)".to_string()
+        } else {
+            format!("(m + 1, {joints})")
+        };
         return Err(input(
             py,
-            format!("via_points: expected shape (m + 1, 6), got {s:?}"),
+            format!("via_points: expected shape {want}, got {s:?}"),
         ));
     }
     if s[0] < 2 {
@@ -52,12 +62,12 @@ fn matrix_out<'py>(py: Python<'py>, m: &DMatrix<f64>) -> Bound<'py, PyArrayDyn<f
 
 #[pymethods]
 impl PySpline {
-    /// Builds the spline through `via_points` ((m + 1, 6), rad) with interval lengths `h`
+    /// Builds the spline through `via_points` ((m + 1, joints), rad) with interval lengths `h`
     /// ((m + 2,), s).
     #[new]
     fn new(py: Python<'_>, via_points: PyReadonlyArrayDyn<'_, f64>, h: Vec<f64>) -> PyResult<Self> {
         guard(py, || {
-            let via = via_matrix(py, &via_points)?;
+            let via = via_matrix(py, &via_points, 0)?;
             Spline::new(&via, &h)
                 .map(|inner| PySpline { inner })
                 .map_err(|e| to_py(py, cubearm::planner::PlanError::Spline(e).into()))
@@ -82,13 +92,13 @@ impl PySpline {
         guard(py, || Ok(self.inner.duration()))
     }
 
-    /// Knot positions (virtual knots included), rad, (m + 3, 6).
+    /// Knot positions (virtual knots included), rad, (m + 3, joints).
     #[getter]
     fn knot_positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         guard(py, || Ok(matrix_out(py, self.inner.knot_positions())))
     }
 
-    /// Knot accelerations, rad/s^2, (m + 3, 6).
+    /// Knot accelerations, rad/s^2, (m + 3, joints).
     #[getter]
     fn knot_accelerations<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         guard(py, || Ok(matrix_out(py, self.inner.knot_accelerations())))
@@ -97,11 +107,13 @@ impl PySpline {
     /// Integrated squared jerk of each joint, rad^2/s^5.
     fn squared_jerk(&self, py: Python<'_>) -> PyResult<Vec<f64>> {
         guard(py, || {
-            Ok((0..DOF).map(|j| self.inner.squared_jerk(j)).collect())
+            Ok((0..self.inner.joints())
+                .map(|j| self.inner.squared_jerk(j))
+                .collect())
         })
     }
 
-    /// Position, velocity, acceleration and jerk at times `t` (s, (k,)), each (k, 6). Times
+    /// Position, velocity, acceleration and jerk at times `t` (s, (k,)), each (k, joints). Times
     /// outside [0, duration] are at rest at the end positions.
     #[allow(clippy::type_complexity)]
     fn sample<'py>(

@@ -15,7 +15,7 @@ fn benches(c: &mut Criterion) {
     c.bench_function("jacobian", |b| {
         b.iter(|| kinematics::jacobian(&r, black_box(&q)))
     });
-    let mut out = Vec::with_capacity(16);
+    let mut out = ik::IkSolutions::with_capacity(6, 16);
     c.bench_function("ik_all_solutions", |b| {
         b.iter(|| ik::ik_into(&r, black_box(&pose), &[0.0; 6], &mut out))
     });
@@ -71,8 +71,11 @@ fn benches(c: &mut Criterion) {
         })
     });
     g.finish();
+    // into a stack buffer, as the plants and forward dynamics use it (`mass_matrix` returns a
+    // heap DMatrix for convenience)
+    let mut m = [0.0; 36];
     c.bench_function("crba", |b| {
-        b.iter(|| dynamics::mass_matrix(&r, black_box(&q)))
+        b.iter(|| dynamics::mass_matrix_into(&r, black_box(&q), &mut m))
     });
     c.bench_function("forward_dynamics", |b| {
         b.iter(|| dynamics::forward_dynamics(&r, black_box(&q), black_box(&qd), black_box(&qdd)))
@@ -123,9 +126,10 @@ fn varied_states(r: &Robot, n: usize, seed: u64) -> Vec<State> {
             let mut qd = [0.0; 6];
             let mut qdd = [0.0; 6];
             for (k, j) in r.joints.iter().enumerate() {
-                q[k] = j.q_min + (j.q_max - j.q_min) * unit();
-                qd[k] = j.actuator.max_velocity * (2.0 * unit() - 1.0);
-                qdd[k] = j.actuator.max_acceleration * (2.0 * unit() - 1.0);
+                let l = &j.limits;
+                q[k] = l.q_min + (l.q_max - l.q_min) * unit();
+                qd[k] = l.velocity * (2.0 * unit() - 1.0);
+                qdd[k] = l.acceleration * (2.0 * unit() - 1.0);
             }
             (q, qd, qdd)
         })

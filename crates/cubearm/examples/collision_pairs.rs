@@ -38,7 +38,7 @@ fn main() {
             .collect();
         println!("  joint {j}: {}", row.join(""));
     }
-    let v: [f64; 6] = std::array::from_fn(|i| robot.joints[i].actuator.max_velocity);
+    let v: [f64; 6] = std::array::from_fn(|i| robot.joints[i].limits.velocity);
     let s = model.max_point_speed(&v);
     println!(
         "at the Table II velocity limits a box point moves at most {s:.2} m/s; step for a 5 mm margin {:.3} ms",

@@ -1,8 +1,10 @@
 //! Export to URDF, so that Pinocchio, roboticstoolbox and viewers load the same arm.
 //!
 //! Each MDH row becomes the fixed origin `RotX(alpha) TransX(a) RotZ(theta_offset) TransZ(d)` of a
-//! revolute joint about its z axis; links carry their mass, centre of mass and inertia; a payload
-//! becomes a link on a fixed joint at the flange.
+//! joint about (revolute, continuous) or along (prismatic) its z axis; links carry their mass,
+//! centre of mass and inertia. The base frame becomes a fixed joint `world_joint` from a root link
+//! `world` (only when it is not the identity), the tool frame a fixed joint `tool_joint` to a link
+//! `tool`, and a payload a link on a fixed joint at the flange.
 
 pub mod import;
 
@@ -16,9 +18,8 @@ mod tree;
 
 pub use shape_box::MissingMesh;
 
-use crate::kinematics::matrix_to_rpy;
-use crate::model::{Inertial, Robot};
-use nalgebra::{Matrix3, Vector3};
+use crate::kinematics::{matrix_to_rpy, mdh_transform};
+use crate::model::{Frame, Inertial, JointKind, Model};
 use std::fmt::Write;
 
 fn inertial_xml(out: &mut String, b: &Inertial) {
@@ -31,60 +32,92 @@ fn inertial_xml(out: &mut String, b: &Inertial) {
     );
 }
 
-/// The robot as a URDF document (SI units, full precision). Links are `base_link`, `link1` ..
-/// `link6` (link 6's frame is the flange), joints `joint1` .. `joint6` named as in the robot file.
-pub fn to_urdf(robot: &Robot) -> String {
+fn origin_xml(f: &Frame) -> String {
+    let [roll, pitch, yaw] = matrix_to_rpy(&f.r);
+    format!(
+        "<origin xyz=\"{} {} {}\" rpy=\"{roll} {pitch} {yaw}\"/>",
+        f.p.x, f.p.y, f.p.z
+    )
+}
+
+fn fixed_joint_xml(out: &mut String, name: &str, parent: &str, child: &str, origin: &Frame) {
+    let _ = writeln!(
+        out,
+        "  <joint name=\"{name}\" type=\"fixed\">\n    <parent link=\"{parent}\"/>\n    \
+         <child link=\"{child}\"/>\n    {}\n  </joint>",
+        origin_xml(origin)
+    );
+}
+
+/// The model as a URDF document (SI units, full precision). Links are `base_link` (the base
+/// frame), `link1` .. `linkN` (link N's frame is the flange) and `tool` (the tool frame); joints
+/// are named as in the robot file. A base frame other than the identity adds a root link `world`
+/// (the world frame) and a fixed `world_joint`; the tool frame is the fixed `tool_joint`.
+pub fn to_urdf(model: &Model) -> String {
     let mut out = String::new();
     let _ = writeln!(out, "<?xml version=\"1.0\"?>");
     let _ = writeln!(
         out,
         "<!-- {}: exported by cubearm from its robot file -->",
-        robot.description
+        model.description
     );
-    let _ = writeln!(out, "<robot name=\"{}\">", robot.name);
+    let _ = writeln!(out, "<robot name=\"{}\">", model.name);
+    if !model.base.is_identity() {
+        let _ = writeln!(out, "  <link name=\"world\"/>");
+        fixed_joint_xml(&mut out, "world_joint", "world", "base_link", &model.base);
+    }
     let _ = writeln!(out, "  <link name=\"base_link\"/>");
-    for (i, j) in robot.joints.iter().enumerate() {
+    for (i, j) in model.joints.iter().enumerate() {
         let parent = if i == 0 {
             "base_link".to_string()
         } else {
             format!("link{i}")
         };
-        let m = &j.mdh;
-        let (st, ct) = m.theta_offset.sin_cos();
-        let (sa, ca) = (m.sin_alpha, m.cos_alpha);
-        let r = Matrix3::new(ct, -st, 0.0, ca * st, ca * ct, -sa, sa * st, sa * ct, ca);
-        let p = Vector3::new(m.a, -sa * m.d, ca * m.d);
-        let [roll, pitch, yaw] = matrix_to_rpy(&r);
         let _ = writeln!(out, "  <link name=\"link{}\">", i + 1);
         inertial_xml(&mut out, &j.link);
         let _ = writeln!(out, "  </link>");
+        let l = &j.limits;
+        let (kind, limit) = match j.kind {
+            JointKind::Revolute if l.is_continuous() => (
+                "continuous",
+                format!(
+                    "<limit effort=\"{}\" velocity=\"{}\"/>",
+                    l.effort, l.velocity
+                ),
+            ),
+            kind => (
+                kind.name(),
+                format!(
+                    "<limit lower=\"{}\" upper=\"{}\" effort=\"{}\" velocity=\"{}\"/>",
+                    l.q_min, l.q_max, l.effort, l.velocity
+                ),
+            ),
+        };
         let _ = writeln!(
             out,
-            "  <joint name=\"{}\" type=\"revolute\">\n    <parent link=\"{parent}\"/>\n    <child link=\"link{}\"/>\n    \
-             <origin xyz=\"{} {} {}\" rpy=\"{roll} {pitch} {yaw}\"/>\n    <axis xyz=\"0 0 1\"/>\n    \
-             <limit lower=\"{}\" upper=\"{}\" effort=\"{}\" velocity=\"{}\"/>\n    \
+            "  <joint name=\"{}\" type=\"{kind}\">\n    <parent link=\"{parent}\"/>\n    <child link=\"link{}\"/>\n    \
+             {}\n    <axis xyz=\"0 0 1\"/>\n    {limit}\n    \
              <dynamics damping=\"{}\" friction=\"{}\"/>\n  </joint>",
             j.name,
             i + 1,
-            p.x,
-            p.y,
-            p.z,
-            j.q_min,
-            j.q_max,
-            j.actuator.max_torque,
-            j.actuator.max_velocity,
+            origin_xml(&mdh_transform(&j.mdh, j.kind, 0.0)),
             j.friction.viscous,
             j.friction.coulomb
         );
     }
-    if let Some(p) = &robot.payload {
+    let flange = format!("link{}", model.dof());
+    let _ = writeln!(out, "  <link name=\"tool\"/>");
+    fixed_joint_xml(&mut out, "tool_joint", &flange, "tool", &model.tool);
+    if let Some(p) = &model.payload {
         let _ = writeln!(out, "  <link name=\"payload\">");
         inertial_xml(&mut out, p);
         let _ = writeln!(out, "  </link>");
-        let _ = writeln!(
-            out,
-            "  <joint name=\"payload_joint\" type=\"fixed\">\n    <parent link=\"link6\"/>\n    <child link=\"payload\"/>\n    \
-             <origin xyz=\"0 0 0\" rpy=\"0 0 0\"/>\n  </joint>"
+        fixed_joint_xml(
+            &mut out,
+            "payload_joint",
+            &flange,
+            "payload",
+            &Frame::identity(),
         );
     }
     let _ = writeln!(out, "</robot>");

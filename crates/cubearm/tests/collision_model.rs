@@ -9,7 +9,7 @@ use cubearm::collision::{
     intersect_obb_obb, Body, BoxId, CollisionModel, CollisionOptions, Contact, Obb, SkipReason,
 };
 use cubearm::kinematics::link_poses;
-use cubearm::model::DOF;
+const DOF: usize = 6;
 use cubearm::Robot;
 use nalgebra::Vector3;
 use std::collections::{BTreeSet, HashMap};
@@ -25,7 +25,7 @@ impl Lcg {
     }
     fn q(&mut self, robot: &Robot, widen: f64) -> [f64; DOF] {
         std::array::from_fn(|i| {
-            let j = &robot.joints[i];
+            let j = &robot.joints[i].limits;
             j.q_min - widen + (j.q_max - j.q_min + 2.0 * widen) * self.next()
         })
     }
@@ -280,7 +280,7 @@ fn every_pair_is_listed_once_with_a_reason() {
 fn point_speed_bound_holds() {
     let robot = common::robot();
     let model = CollisionModel::new(&robot, CollisionOptions::default()).unwrap();
-    let v: [f64; DOF] = std::array::from_fn(|i| robot.joints[i].actuator.max_velocity);
+    let v: [f64; DOF] = std::array::from_fn(|i| robot.joints[i].limits.velocity);
     let bound = model.max_point_speed(&v);
     let per_link: Vec<f64> = (1..=DOF)
         .map(|k| (1..=k).map(|j| v[j - 1] * model.reach_radius(j, k)).sum())

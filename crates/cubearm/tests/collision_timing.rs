@@ -32,7 +32,7 @@ fn one_check_takes_under_a_microsecond() {
     let free: Vec<[f64; 6]> = (0..50_000)
         .map(|_| {
             std::array::from_fn(|i| {
-                let j = &robot.joints[i];
+                let j = &robot.joints[i].limits;
                 j.q_min + (j.q_max - j.q_min) * rnd()
             })
         })

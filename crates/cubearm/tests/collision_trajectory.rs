@@ -7,7 +7,12 @@ mod common;
 use cubearm::collision::{
     first_collision_along_trajectory, Body, CollisionError, CollisionModel, CollisionOptions, Obb,
 };
-use cubearm::model::DOF;
+const DOF: usize = 6;
+
+/// A trajectory given as a function of time, in the form the check takes.
+fn traj(f: impl Fn(f64) -> [f64; DOF]) -> impl FnMut(f64, &mut [f64]) {
+    move |t, q| q.copy_from_slice(&f(t))
+}
 use nalgebra::Vector3;
 
 /// Joint 1 turns from -1.2 to +1.2 rad in 1.2 s (2 rad/s), the arm upright (q = 0 otherwise):
@@ -39,9 +44,10 @@ fn a_thin_plate_between_two_coarse_samples_is_found() {
         );
     }
     let v = [2.0, 1.0, 1.0, 1.0, 1.0, 1.0];
-    let hit = first_collision_along_trajectory(&model, &mut data, sweep, 1.2, &v, &env, margin)
-        .unwrap()
-        .expect("the plate is found");
+    let hit =
+        first_collision_along_trajectory(&model, &mut data, traj(sweep), 1.2, &v, &env, margin)
+            .unwrap()
+            .expect("the plate is found");
     assert_eq!(hit.contact.b.body, Body::Environment);
     assert_eq!(hit.contact.a.body, Body::Link(6));
     // the true first contact (margin 0) comes after the hit, and not much after: scanned in
@@ -92,19 +98,19 @@ fn a_self_collision_along_a_trajectory() {
         ]
     };
     let v = [1.0, 1.0, 2.0, 1.0, 1.0, 1.0];
-    let hit = first_collision_along_trajectory(&model, &mut data, fold, 2.0, &v, &[], 0.005)
+    let hit = first_collision_along_trajectory(&model, &mut data, traj(fold), 2.0, &v, &[], 0.005)
         .unwrap()
         .expect("folds into the base");
     assert_eq!(hit.contact.a.body, Body::Base);
     assert!(hit.t < 2.0 && hit.t > 1.0, "{}", hit.t);
-    assert_eq!(hit.q, fold(hit.t));
+    assert_eq!(hit.q[..], fold(hit.t));
     // nothing earlier at margin 0, checked densely
     for i in 0..(hit.t * 1e4) as usize {
         assert!(!model.check(&mut data, &fold(i as f64 * 1e-4), &[], 0.0));
     }
     // the free part alone is free
-    let free =
-        first_collision_along_trajectory(&model, &mut data, fold, 1.0, &v, &[], 0.005).unwrap();
+    let free = first_collision_along_trajectory(&model, &mut data, traj(fold), 1.0, &v, &[], 0.005)
+        .unwrap();
     assert!(free.is_none());
 }
 
@@ -119,7 +125,7 @@ fn bad_inputs_are_errors() {
          t: f64,
          v: &[f64; DOF],
          env: &[Obb],
-         m: f64| { first_collision_along_trajectory(&model, data, f, t, v, env, m) };
+         m: f64| { first_collision_along_trajectory(&model, data, traj(f), t, v, env, m) };
     // the trajectory moves joint 1 at 2 rad/s, above a 1 rad/s bound
     let err = run(&mut data, &sweep, 1.2, &[1.0; DOF], &[], 0.005).unwrap_err();
     assert!(

@@ -12,12 +12,17 @@ fn robots() -> Vec<Robot> {
             com: Vector3::new(0.01, -0.02, 0.06),
             inertia: Matrix3::from_diagonal(&Vector3::new(2e-3, 3e-3, 1.5e-3)),
         })
-        .unwrap();
+        .unwrap()
+        .into_model();
     for (j, joint) in p.joints.iter_mut().enumerate() {
         joint.friction.viscous = 0.1 * (j + 1) as f64;
         joint.friction.coulomb = 0.05;
     }
-    vec![Robot::powercube6(), Robot::puma560(), p]
+    vec![
+        Robot::powercube6(),
+        Robot::puma560(),
+        Robot::new(p).unwrap(),
+    ]
 }
 
 /// d(c . tau)/dx_k by central differences (step 1e-6: truncation ~1e-12 on these scales).

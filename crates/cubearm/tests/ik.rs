@@ -1,8 +1,10 @@
 //! Closed-form IK: round trips on random configurations, singular poses, limits, unreachable poses.
-use cubearm::ik::{ik, ik_into, ik_nearest, IkStatus};
+use cubearm::ik::{ik, ik_into, ik_nearest, IkSolutions, IkStatus, WRIST_NEAR, WRIST_TILT};
 use cubearm::kinematics::{fk, Frame};
 use cubearm::{Error, Robot};
 use proptest::prelude::*;
+
+mod arms;
 
 fn pose_error(a: &Frame, b: &Frame) -> f64 {
     (a.p - b.p).amax().max((a.r - b.r).amax())
@@ -21,12 +23,20 @@ impl Lcg {
 }
 
 fn random_q(r: &Robot, g: &mut Lcg) -> [f64; 6] {
-    std::array::from_fn(|j| r.joints[j].q_min + g.next() * (r.joints[j].q_max - r.joints[j].q_min))
+    std::array::from_fn(|j| {
+        let l = &r.joints[j].limits;
+        l.q_min + g.next() * (l.q_max - l.q_min)
+    })
+}
+
+#[test]
+fn round_trip_20k_with_base_and_tool_frames() {
+    check_round_trips(&arms::test_arm("puma_ceiling"), 20_000, 3);
 }
 
 fn check_round_trips(r: &Robot, n: usize, seed: u64) {
     let mut g = Lcg(seed);
-    let mut out = Vec::new();
+    let mut out = IkSolutions::new(6);
     let mut worst = 0.0f64;
     for _ in 0..n {
         let q = random_q(r, &mut g);
@@ -75,7 +85,7 @@ fn wrist_singularity_keeps_reference_q4() {
     let q = [0.3, -0.8, -1.1, 0.7, 0.0, -0.2];
     let t = fk(&r, &q);
     let q_ref = [0.0, 0.0, 0.0, 0.25, 0.0, 0.0];
-    let mut out = Vec::new();
+    let mut out = IkSolutions::new(6);
     ik_into(&r, &t, &q_ref, &mut out);
     assert!(!out.is_empty());
     for s in &out {
@@ -112,7 +122,7 @@ fn shoulder_singularity_keeps_reference_q1() {
     q[2] = 0.5 * (lo + hi);
     let t = fk(&r, &q);
     let q_ref = [0.4, 0.0, 0.0, 0.0, 0.0, 0.0];
-    let mut out = Vec::new();
+    let mut out = IkSolutions::new(6);
     ik_into(&r, &t, &q_ref, &mut out);
     assert!(!out.is_empty());
     for s in &out {
@@ -125,12 +135,12 @@ fn shoulder_singularity_keeps_reference_q1() {
 fn at_the_joint_limits() {
     let r = Robot::powercube6();
     let q = [
-        r.joints[0].q_max,
-        r.joints[1].q_min,
-        r.joints[2].q_max,
+        r.joints[0].limits.q_max,
+        r.joints[1].limits.q_min,
+        r.joints[2].limits.q_max,
         0.1,
-        r.joints[4].q_max,
-        r.joints[5].q_min,
+        r.joints[4].limits.q_max,
+        r.joints[5].limits.q_min,
     ];
     let t = fk(&r, &q);
     let (sols, _) = ik(&r, &t);
@@ -162,12 +172,13 @@ fn unreachable_pose_gives_reason() {
 
 #[test]
 fn outside_limits_names_the_joint() {
-    let mut r = Robot::powercube6();
+    let mut m = Robot::powercube6().into_model();
     // a narrow joint 5 range excludes the pose's wrist angle
     let q = [0.3, -0.8, -1.1, 0.4, 0.9, -0.2];
-    let t = fk(&r, &q);
-    r.joints[4].q_min = -0.1;
-    r.joints[4].q_max = 0.1;
+    let t = fk(&m, &q);
+    m.joints[4].limits.q_min = -0.1;
+    m.joints[4].limits.q_max = 0.1;
+    let r = Robot::new(m).unwrap();
     let (sols, status) = ik(&r, &t);
     assert!(sols.is_empty());
     assert!(
@@ -184,7 +195,7 @@ fn nearest_picks_the_closest() {
     let near = ik_nearest(&r, &t, &[0.25, -0.7, -1.0, 0.5, 0.8, -0.1], None).unwrap();
     assert!(near.iter().zip(&q).all(|(a, b)| (a - b).abs() < 1e-9));
     let (all, _) = ik(&r, &t);
-    let d = |s: &[f64; 6]| s.iter().zip(&q).map(|(a, b)| (a - b).powi(2)).sum::<f64>();
+    let d = |s: &[f64]| s.iter().zip(&q).map(|(a, b)| (a - b).powi(2)).sum::<f64>();
     assert!(all.iter().all(|s| d(s) >= d(&near) - 1e-12));
 }
 
@@ -199,5 +210,165 @@ proptest! {
             prop_assert!(r.within_limits(s, 0.0));
             prop_assert!(pose_error(&fk(&r, s), &t) < 1e-9);
         }
+    }
+}
+
+#[test]
+fn an_arm_outside_every_class_says_why() {
+    let r = arms::test_arm("ur5");
+    let t = fk(&r, &[0.1, -1.0, 1.2, 0.3, 0.4, 0.5]);
+    let (sols, status) = ik(&r, &t);
+    assert!(sols.is_empty());
+    assert!(
+        matches!(&status, IkStatus::Unsupported(s) if s.contains("not of the OPW class")),
+        "{status}"
+    );
+    let e = ik_nearest(&r, &t, &[0.0; 6], None).unwrap_err();
+    assert!(matches!(e, Error::Ik(IkStatus::Unsupported(_))), "{e}");
+    assert_eq!(r.ik_solver().name(), "unsupported");
+}
+
+/// Follows a joint-space path through IK, each call's reference the previous solution, and
+/// returns the largest step between consecutive solutions and the largest pose error (m or rad).
+fn follow(r: &Robot, path: &[[f64; 6]]) -> (f64, f64) {
+    let mut prev = path[0];
+    let (mut step, mut err) = (0.0f64, 0.0f64);
+    for q in path {
+        let t = fk(r, q);
+        let s = ik_nearest(r, &t, &prev, None).unwrap();
+        let s: [f64; 6] = s[..].try_into().unwrap();
+        step = step.max(
+            s.iter()
+                .zip(&prev)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max),
+        );
+        err = err.max(pose_error(&fk(r, &s), &t));
+        prev = s;
+    }
+    (step, err)
+}
+
+#[test]
+fn near_a_singular_wrist_q4_follows_the_reference_as_far_as_the_tilt_allows() {
+    // the paper's wrist: alpha4 + alpha5 = 0, so at q5 = 0 only q4 + q6 matters
+    assert_eq!((WRIST_NEAR, WRIST_TILT), (1e-6, 1e-9));
+    let r = Robot::powercube6();
+    let pull = |s: f64| WRIST_TILT * (1.0 / s - 1.0 / WRIST_NEAR);
+    for q5 in [0.0, 1e-10, 1e-9, 1e-8, 1e-7] {
+        let q = [0.3, -0.8, -1.1, 0.7, q5, -0.2];
+        let t = fk(&r, &q);
+        // (not 0.7 itself: the flipped branch's q4 is then exactly pi away, a tie)
+        for q4 in [-1.0, 0.25, 0.9, 2.0] {
+            // the solutions of the pose's own arm branch (q1..q3): one per wrist branch, whose
+            // exact q4 (0.7 or 0.7 + pi) is pulled towards the reference's
+            let q_ref = [0.3, -0.8, -1.1, q4, 0.0, 0.5 - q4];
+            let mut out = IkSolutions::new(6);
+            ik_into(&r, &t, &q_ref, &mut out);
+            let mine: Vec<&[f64]> = out
+                .iter()
+                .filter(|s| s[..3].iter().zip(&q).all(|(a, b)| (a - b).abs() < 1e-9))
+                .collect();
+            let wrap = |x: f64| {
+                (x + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
+            };
+            let pulled = |e: f64| {
+                let p = if q5 == 0.0 { f64::INFINITY } else { pull(q5) };
+                wrap(e + wrap(q4 - e).clamp(-p, p))
+            };
+            // the exact q4 is known to ~eps / q5 only (the clamped q4 inherits that)
+            let tol = (1e-9 + 1e-15 / q5.max(1e-300)).min(1e-3);
+            for e in [0.7, 0.7 + std::f64::consts::PI] {
+                let want = pulled(e);
+                assert!(
+                    mine.iter().any(|s| wrap(s[3] - want).abs() < tol),
+                    "q5 {q5}, reference {q4}: no q4 = {want} among {mine:?}"
+                );
+            }
+            for s in &mine {
+                assert!(
+                    pose_error(&fk(&r, s), &t) < 1.5e-9,
+                    "q5 {q5}, q4 {q4}: {s:?}"
+                );
+            }
+        }
+    }
+    // at the edge of the zone and beyond the exact branch is back (q4 from the pose)
+    for q5 in [1e-6, 1e-3] {
+        let q = [0.3, -0.8, -1.1, 0.7, q5, -0.2];
+        let s = ik_nearest(&r, &fk(&r, &q), &[0.3, -0.8, -1.1, 2.0, 0.0, -1.5], None).unwrap();
+        assert!((s[3] - 0.7).abs() < 1e-9, "q5 {q5}: {}", s[3]);
+    }
+}
+
+/// A path of `n` samples through the wrist singularity (q5 from +0.01 to -0.01 rad, exactly 0 at
+/// the middle sample) and one near it (q5 down to 1e-9 and back), q4 and q6 moving along.
+fn wrist_paths(n: usize) -> [Vec<[f64; 6]>; 2] {
+    let lerp = |a: f64, b: f64, s: f64| a + (b - a) * s;
+    let s = |k: usize| k as f64 / (n - 1) as f64;
+    let through = (0..n)
+        .map(|k| {
+            let s = s(k);
+            [
+                lerp(0.2, 0.3, s),
+                -0.8,
+                -1.1,
+                lerp(0.5, 0.9, s),
+                0.01 * (1.0 - 2.0 * s),
+                lerp(-0.3, 0.1, s),
+            ]
+        })
+        .collect();
+    let near = (0..n)
+        .map(|k| {
+            let x = 2.0 * s(k) - 1.0;
+            [
+                0.25,
+                -0.7,
+                -1.0,
+                lerp(-0.4, 0.6, s(k)),
+                1e-9 + 1e-3 * x * x,
+                lerp(0.6, -0.2, s(k)),
+            ]
+        })
+        .collect();
+    [through, near]
+}
+
+#[test]
+fn angles_stay_continuous_along_paths_through_and_near_the_wrist_singularity() {
+    let r = Robot::powercube6();
+    // continuity: twice the samples, half the largest step between consecutive solutions (a
+    // jump would not shrink); the pose is met to WRIST_TILT everywhere
+    let [coarse, fine] = [4001, 8001].map(|n| wrist_paths(n).map(|p| follow(&r, &p)));
+    for (k, name) in ["through", "near"].iter().enumerate() {
+        let ((a, ea), (b, eb)) = (coarse[k], fine[k]);
+        // the path itself moves a joint by at most 2.5e-4 rad per coarse sample; near the
+        // singularity q4 moves a few times faster while the pull towards the reference fades
+        assert!(
+            a < 2.5e-3,
+            "{name}: a step of {a} rad between consecutive solutions"
+        );
+        assert!(
+            b < 0.6 * a,
+            "{name}: {b} at twice the samples against {a}: not continuous"
+        );
+        assert!(ea.max(eb) < 1.5e-9, "{name}: pose error {}", ea.max(eb));
+    }
+    // a pose sequence at |sin q5| = 1e-9 whose q4 - q6 sweeps by 0.8 rad (the pose barely
+    // moves): q4 stays (the pull there reaches WRIST_TILT / 1e-9 = 1 rad)
+    let flat: Vec<[f64; 6]> = (0..80)
+        .map(|k| {
+            let a = 0.01 * k as f64;
+            [0.25, -0.7, -1.0, 0.3 + a, 1e-9, -0.2 - a]
+        })
+        .collect();
+    let mut prev = flat[0];
+    for q in &flat {
+        let t = fk(&r, q);
+        let s = ik_nearest(&r, &t, &prev, None).unwrap();
+        assert!((s[3] - flat[0][3]).abs() < 1e-12, "q4 moved to {}", s[3]);
+        assert!(pose_error(&fk(&r, &s), &t) < 1.5e-9);
+        prev = s[..].try_into().unwrap();
     }
 }

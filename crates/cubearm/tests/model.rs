@@ -17,8 +17,10 @@ fn load_err(text: &str) -> String {
 fn builtins_load_in_si_units() {
     let r = Robot::powercube6();
     assert_eq!(r.name, "powercube6");
-    assert!((r.joints[1].q_min - (-240f64).to_radians()).abs() < 1e-15);
-    assert!((r.joints[0].actuator.max_velocity - 149f64.to_radians()).abs() < 1e-15);
+    assert!((r.joints[1].limits.q_min - (-240f64).to_radians()).abs() < 1e-15);
+    assert!((r.joints[0].limits.velocity - 149f64.to_radians()).abs() < 1e-15);
+    assert_eq!(r.motor(0).unwrap().gear_ratio, 161.0);
+    assert!(r.has_motor_model());
     assert!((r.joints[3].link.inertia[(1, 2)] - (-11.5519e-4)).abs() < 1e-18);
     assert!((r.joints[1].link.com.x - 0.145).abs() < 1e-15);
     assert_eq!(r.joints[2].mdh.a, 0.29);
@@ -40,7 +42,7 @@ fn unknown_key_is_named() {
 fn missing_key_is_named() {
     let t = pc6().replacen("kb = 0.0255\n", "", 1);
     let e = load_err(&t);
-    assert!(e.contains("joint 4 (joint4) actuator.kb: missing"), "{e}");
+    assert!(e.contains("joint 4 (joint4) motor.kb: missing"), "{e}");
 }
 
 #[test]
@@ -66,8 +68,17 @@ fn nan_and_inf_rejected() {
 fn wrong_count_of_joints() {
     let text = pc6();
     let cut = text.rfind("[[joint]]").unwrap();
-    let e = load_err(&text[..cut]);
-    assert!(e.contains("expected 6 [[joint]] tables, got 5"), "{e}");
+    // any number of joints loads; none does not
+    assert!(Robot::from_toml(&text[..cut], "test.toml").is_ok());
+    let first = text.find("[[joint]]").unwrap();
+    let e = load_err(&format!(
+        "{}\n[[base_box]]\ncenter = [0, 0, 0]\nsize = [1, 1, 1]\n",
+        &text[..first]
+    ));
+    assert!(
+        e.contains("expected 1 to 16 [[joint]] tables, got 0"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -83,7 +94,11 @@ fn limits_order_checked() {
 #[test]
 fn negative_mass_and_bad_inertia() {
     let t = pc6().replacen("mass = 1.2", "mass = -1.2", 1);
-    assert!(load_err(&t).contains("joint 5 (joint5) link: mass must be >= 0"));
+    let e = load_err(&t);
+    assert!(
+        e.contains("joint 5 (joint5) link.mass: must be in [0, 1e5] kg, got -1.2 kg"),
+        "{e}"
+    );
     let t = pc6().replacen("xx = 23.225", "xx = 40.0", 1);
     assert!(load_err(&t).contains("triangle inequality"));
     let t = pc6().replacen("xx = 23.225", "xx = -1.0", 1);
@@ -93,23 +108,39 @@ fn negative_mass_and_bad_inertia() {
 #[test]
 fn non_positive_actuator_limit() {
     let t = pc6().replacen("max_torque = 28.0", "max_torque = 0.0", 1);
-    assert!(load_err(&t).contains("joint 6 (joint6) actuator.max_torque: must be > 0, got 0"));
+    let e = load_err(&t);
+    assert!(
+        e.contains("joint 6 (joint6) limits.max_torque: must be in (0, 1e7] N m, got 0 N m"),
+        "{e}"
+    );
 }
 
 #[test]
-fn geometry_outside_the_closed_form_class() {
+fn geometry_outside_the_closed_form_class_loads_without_ik() {
     let t = pc6().replacen("alpha_deg = 180.0", "alpha_deg = 45.0", 1);
-    let e = load_err(&t);
+    let r = Robot::from_toml(&t, "test.toml").unwrap();
+    let why = match r.ik_solver() {
+        cubearm::ik::IkSolver::Unsupported(why) => why.clone(),
+        other => panic!("expected no solver, got {other:?}"),
+    };
     assert!(
-        e.contains("joint 3 (joint3) mdh: alpha must be 0 or 180 deg"),
-        "{e}"
+        why.contains("joint 3 (joint3): alpha must be 0 or 180 deg"),
+        "{why}"
     );
-    let t = pc6().replacen("d = 0.217", "d = 0.217\n", 1).replacen(
+    let t = pc6().replacen(
         "name = \"joint5\"\nalpha_deg = -90.0\na = 0.0\nd = 0.0",
         "name = \"joint5\"\nalpha_deg = -90.0\na = 0.0\nd = 0.05",
         1,
     );
-    assert!(load_err(&t).contains("joint 5 (joint5) mdh: d must be 0 for a spherical wrist"));
+    let r = Robot::from_toml(&t, "test.toml").unwrap();
+    let (sols, status) = cubearm::ik::ik(&r, &cubearm::kinematics::fk(&r, &[0.1; 6]));
+    assert!(sols.is_empty());
+    let msg = status.to_string();
+    assert!(
+        msg.contains("no IK solver for this arm")
+            && msg.contains("joint 5 (joint5): d must be 0 for a spherical wrist"),
+        "{msg}"
+    );
 }
 
 #[test]

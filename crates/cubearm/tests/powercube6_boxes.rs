@@ -5,7 +5,7 @@
 mod common;
 
 use cubearm::collision::{Body, BoxId, CollisionModel, CollisionOptions, Contact, SkipReason};
-use cubearm::model::DOF;
+const DOF: usize = 6;
 use std::collections::BTreeSet;
 
 fn deg(q: [f64; DOF]) -> [f64; DOF] {
@@ -93,7 +93,7 @@ fn forearm_folded_into_the_base() {
     ]
     .into();
     let q = [0.0, 40.0, -225.0, 0.0, 0.0, 0.0];
-    assert!(model.robot().within_limits(&deg(q), 0.0));
+    assert!(model.model().within_limits(&deg(q), 0.0));
     assert_eq!(contacts(&model, q, 0.0), expected);
     // turned about joint 1, the square module's corners (63.6 mm from the axis) also catch
     // module 4's flange (link 4 box 0, 67 mm from the axis at its nearest); nothing else
@@ -135,7 +135,7 @@ fn forearm_folded_into_the_base() {
 fn wrist_folded_onto_the_upper_arm_within_the_limits() {
     let model = CollisionModel::new(&common::robot(), CollisionOptions::default()).unwrap();
     let q = [0.0, -84.0, -230.0, 40.0, 115.0, -40.0];
-    assert!(model.robot().within_limits(&deg(q), 0.0));
+    assert!(model.model().within_limits(&deg(q), 0.0));
     assert!(contacts(&model, q, 0.0).is_empty());
     let pipe_gripper = contact((Body::Link(2), 1), (Body::Link(6), 2));
     let upper_arm_contacts = |margin: f64| -> Vec<Contact> {
@@ -158,7 +158,7 @@ fn wrist_folded_onto_the_upper_arm_within_the_limits() {
 fn wrist_folded_into_the_upper_arm_past_the_joint5_limit() {
     let model = CollisionModel::new(&common::robot(), CollisionOptions::default()).unwrap();
     let q = [0.0, -84.0, -230.0, 40.0, 135.0, -40.0];
-    assert!(!model.robot().within_limits(&deg(q), 0.0));
+    assert!(!model.model().within_limits(&deg(q), 0.0));
     let found = contacts(&model, q, 0.0);
     assert!(
         found.contains(&contact((Body::Link(2), 1), (Body::Link(6), 2))),

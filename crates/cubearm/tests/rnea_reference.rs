@@ -3,48 +3,60 @@
 //! with `mdh_transform`, link inertia about the centre of mass.
 use cubearm::dynamics::{rnea_batch, rnea_batch_with, rnea_with};
 use cubearm::kinematics::mdh_transform;
-use cubearm::model::{Inertial, MdhRow};
-use cubearm::{Robot, DOF};
+use cubearm::model::{Inertial, JointKind, MdhRow, Model};
+use cubearm::Robot;
 use nalgebra::{Matrix3, Vector3};
 
+mod arms;
+
 /// Craig's recursion (eqs. 6.45-6.53) over the robot's public fields: the implementation before
-/// the fast one, unchanged but for link 6's payload, merged here.
+/// the fast one, unchanged but for the last link's payload, merged here, the base frame's
+/// rotation of gravity, and prismatic joints (their variable adds to `d`, the link's
+/// acceleration gains `2 w x qd z + qdd z`, the joint takes the force's z).
 fn reference(
     robot: &Robot,
-    q: &[f64; DOF],
-    qd: &[f64; DOF],
-    qdd: &[f64; DOF],
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
     with_gravity: bool,
     with_friction: bool,
-) -> [f64; DOF] {
-    let link6 = robot.joints[DOF - 1].link;
-    let link6_with_payload = robot.payload.map_or(link6, |p| link6.combine(&p));
+) -> Vec<f64> {
+    let n = robot.dof();
+    let last = robot.joints[n - 1].link;
+    let last_with_payload = robot.payload.map_or(last, |p| last.combine(&p));
     let body = |i: usize| -> Inertial {
-        if i == DOF - 1 {
-            link6_with_payload
+        if i == n - 1 {
+            last_with_payload
         } else {
             robot.joints[i].link
         }
     };
     let z = Vector3::z();
-    let mut rot = [Matrix3::zeros(); DOF];
-    let mut pos = [Vector3::zeros(); DOF];
-    let mut force = [Vector3::zeros(); DOF];
-    let mut moment = [Vector3::zeros(); DOF];
+    let mut rot = vec![Matrix3::zeros(); n];
+    let mut pos = vec![Vector3::zeros(); n];
+    let mut force = vec![Vector3::zeros(); n];
+    let mut moment = vec![Vector3::zeros(); n];
     let mut w = Vector3::zeros();
     let mut wd = Vector3::zeros();
     let mut vd = if with_gravity {
-        -robot.gravity
+        -(robot.base.r.transpose() * robot.gravity)
     } else {
         Vector3::zeros()
     };
-    for i in 0..DOF {
-        let t = mdh_transform(&robot.joints[i].mdh, q[i]);
+    for i in 0..n {
+        let joint = &robot.joints[i];
+        let t = mdh_transform(&joint.mdh, joint.kind, q[i]);
         let rt = t.r.transpose();
         vd = rt * (wd.cross(&t.p) + w.cross(&w.cross(&t.p)) + vd);
         let w_parent = rt * w;
-        w = w_parent + z * qd[i];
-        wd = rt * wd + w_parent.cross(&(z * qd[i])) + z * qdd[i];
+        if joint.kind == JointKind::Prismatic {
+            w = w_parent;
+            wd = rt * wd;
+            vd += 2.0 * w.cross(&(z * qd[i])) + z * qdd[i];
+        } else {
+            w = w_parent + z * qd[i];
+            wd = rt * wd + w_parent.cross(&(z * qd[i])) + z * qdd[i];
+        }
         let b = body(i);
         let vdc = wd.cross(&b.com) + w.cross(&w.cross(&b.com)) + vd;
         force[i] = b.mass * vdc;
@@ -52,22 +64,26 @@ fn reference(
         rot[i] = t.r;
         pos[i] = t.p;
     }
-    let mut tau = [0.0; DOF];
+    let mut tau = vec![0.0; n];
     let mut f = Vector3::zeros();
-    let mut n = Vector3::zeros();
-    for i in (0..DOF).rev() {
+    let mut nm = Vector3::zeros();
+    for i in (0..n).rev() {
         let b = body(i);
-        let (f_child, n_child) = if i + 1 < DOF {
+        let (f_child, n_child) = if i + 1 < n {
             (
                 rot[i + 1] * f,
-                rot[i + 1] * n + pos[i + 1].cross(&(rot[i + 1] * f)),
+                rot[i + 1] * nm + pos[i + 1].cross(&(rot[i + 1] * f)),
             )
         } else {
             (Vector3::zeros(), Vector3::zeros())
         };
-        n = moment[i] + n_child + b.com.cross(&force[i]);
+        nm = moment[i] + n_child + b.com.cross(&force[i]);
         f = f_child + force[i];
-        tau[i] = n.z;
+        tau[i] = if robot.joints[i].kind == JointKind::Prismatic {
+            f.z
+        } else {
+            nm.z
+        };
         if with_friction {
             let fr = &robot.joints[i].friction;
             let sign = if qd[i] > 0.0 {
@@ -83,9 +99,11 @@ fn reference(
     tau
 }
 
-/// The built-in arms, one with a payload, and one with everything the fast path special-cases
-/// made general: a tilted base row (alpha 25 deg, a and d non-zero), alpha 180 deg at joint 3,
-/// angle offsets, full inertia tensors, friction and a tilted gravity vector.
+/// The built-in arms, one with a payload, one with everything the fast path special-cases
+/// made general (a tilted base row (alpha 25 deg, a and d non-zero), alpha 180 deg at joint 3,
+/// angle offsets, full inertia tensors, friction, a tilted gravity vector and a rotated base),
+/// the test arms of `tests/robots/` (1 to 10 joints, prismatic ones, base and tool frames), and
+/// random arms of 1 to 10 joints.
 fn robots() -> Vec<Robot> {
     let pc = Robot::powercube6();
     let payload = Inertial {
@@ -93,7 +111,12 @@ fn robots() -> Vec<Robot> {
         com: Vector3::new(0.01, -0.02, 0.06),
         inertia: Matrix3::from_diagonal(&Vector3::new(2e-3, 3e-3, 1.5e-3)),
     };
-    let mut joints = pc.joints.clone();
+    let mut general: Model = pc.model().clone();
+    general.name = "general".into();
+    general.payload = Some(payload);
+    general.gravity = Vector3::new(0.8, -1.2, -9.7);
+    general.base = cubearm::Frame::from_xyz_rpy([0.1, 0.2, 0.3], [0.4, -0.3, 1.0]);
+    let joints = &mut general.joints;
     joints[0].mdh = MdhRow::new(25f64.to_radians(), 0.05, 0.3, 0.2);
     joints[2].mdh = MdhRow::new(std::f64::consts::PI, joints[2].mdh.a, 0.04, -0.4);
     for (k, j) in joints.iter_mut().enumerate() {
@@ -108,27 +131,23 @@ fn robots() -> Vec<Robot> {
         j.friction.viscous = 0.3 + 0.1 * k as f64;
         j.friction.coulomb = 0.5 + 0.2 * k as f64;
     }
-    let general = Robot::new(
-        "general".into(),
-        "powercube6 made general".into(),
-        joints,
-        Vector3::new(0.8, -1.2, -9.7),
-        Some(payload),
-        Vec::new(),
-        "test",
-    )
-    .expect("a valid robot");
-    vec![
+    let mut out = vec![
         pc.clone(),
         Robot::puma560(),
         pc.with_payload(payload).unwrap(),
-        general,
-    ]
+        Robot::new(general).expect("a valid robot"),
+    ];
+    out.extend(arms::test_arms());
+    for dof in 1..=10 {
+        out.push(arms::random_arm(dof, 100 + dof as u64));
+    }
+    out
 }
 
-/// `n` states from a 64-bit LCG: angles in +-2 pi, velocities in +-3 rad/s, accelerations in
-/// +-10 rad/s^2, with a few exact zeros (the friction sign's case).
-fn states(n: usize, seed: u64) -> Vec<[[f64; DOF]; 3]> {
+/// `n` states of `dof` joints from a 64-bit LCG: joint values in +-2 pi (rad, or m for a
+/// slide), velocities in +-3, accelerations in +-10, with a few exact zeros (the friction
+/// sign's case).
+fn states(dof: usize, n: usize, seed: u64) -> Vec<[Vec<f64>; 3]> {
     let mut s = seed;
     let mut unit = move || {
         s = s
@@ -138,14 +157,14 @@ fn states(n: usize, seed: u64) -> Vec<[[f64; DOF]; 3]> {
     };
     (0..n)
         .map(|k| {
-            let mut x = [[0.0; DOF]; 3];
+            let mut x = [vec![0.0; dof], vec![0.0; dof], vec![0.0; dof]];
             for (row, scale) in x.iter_mut().zip([std::f64::consts::TAU, 3.0, 10.0]) {
                 for v in row.iter_mut() {
                     *v = scale * unit();
                 }
             }
             if k % 7 == 0 {
-                x[1][k % DOF] = 0.0;
+                x[1][k % dof] = 0.0;
             }
             x
         })
@@ -158,15 +177,16 @@ const SWITCHES: [(bool, bool); 4] = [(true, true), (true, false), (false, true),
 fn fast_rnea_equals_the_reference() {
     let mut worst = 0.0f64;
     for r in robots() {
-        for [q, qd, qdd] in states(2000, 7) {
+        for [q, qd, qdd] in states(r.dof(), 2000, 7) {
             for (g, f) in SWITCHES {
                 let fast = rnea_with(&r, &q, &qd, &qdd, g, f);
                 let slow = reference(&r, &q, &qd, &qdd, g, f);
-                for i in 0..DOF {
-                    let e = (fast[i] - slow[i]).abs();
+                let scale = slow.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+                for i in 0..r.dof() {
+                    let e = (fast[i] - slow[i]).abs() / scale;
                     worst = worst.max(e);
                     assert!(
-                        e < 1e-10,
+                        e < 1e-12,
                         "{} joint {i}: {} vs {} at q {q:?} qd {qd:?} qdd {qdd:?}",
                         r.name,
                         fast[i],
@@ -176,26 +196,27 @@ fn fast_rnea_equals_the_reference() {
             }
         }
     }
-    // the two differ by rounding only (torques up to ~100 N m here)
-    assert!(worst < 1e-12, "worst difference {worst:e} N m");
+    // the two differ by rounding only
+    assert!(worst < 1e-13, "worst relative difference {worst:e}");
 }
 
 #[test]
 fn batch_is_bit_for_bit_the_single_calls() {
     for r in robots() {
         // lengths around the four-lane blocks, and a long one
+        let dof = r.dof();
         for n in (0..=9).chain([1001]) {
-            let st = states(n, 11 + n as u64);
-            let flat = |k: usize| -> Vec<f64> { st.iter().flat_map(|s| s[k]).collect() };
+            let st = states(dof, n, 11 + n as u64);
+            let flat = |k: usize| -> Vec<f64> { st.iter().flat_map(|s| s[k].clone()).collect() };
             let (q, qd, qdd) = (flat(0), flat(1), flat(2));
             for (g, f) in SWITCHES {
-                let mut tau = vec![f64::NAN; n * DOF];
+                let mut tau = vec![f64::NAN; n * dof];
                 rnea_batch_with(&r, &q, &qd, &qdd, g, f, &mut tau);
                 for (k, [q, qd, qdd]) in st.iter().enumerate() {
                     let one = rnea_with(&r, q, qd, qdd, g, f);
-                    for i in 0..DOF {
+                    for i in 0..dof {
                         assert_eq!(
-                            tau[k * DOF + i].to_bits(),
+                            tau[k * dof + i].to_bits(),
                             one[i].to_bits(),
                             "{} n {n} state {k} joint {i}",
                             r.name
@@ -203,12 +224,12 @@ fn batch_is_bit_for_bit_the_single_calls() {
                     }
                 }
             }
-            let mut tau = vec![0.0; n * DOF];
+            let mut tau = vec![0.0; n * dof];
             rnea_batch(&r, &q, &qd, &qdd, &mut tau);
             for (k, [q, qd, qdd]) in st.iter().enumerate() {
                 assert_eq!(
-                    tau[k * DOF..(k + 1) * DOF],
-                    rnea_with(&r, q, qd, qdd, true, true)
+                    tau[k * dof..(k + 1) * dof],
+                    rnea_with(&r, q, qd, qdd, true, true)[..]
                 );
             }
         }

@@ -75,6 +75,15 @@ impl Ball {
         }
     }
 
+    /// The ball holding every translation of this ball along z by an amount in `[lo, hi]` (m):
+    /// centre at the middle, radius grown by half the span.
+    pub fn slide_z(&self, lo: f64, hi: f64) -> Ball {
+        Ball {
+            c: self.c + Vector3::new(0.0, 0.0, 0.5 * (lo + hi)),
+            r: self.r + 0.5 * (hi - lo) + SLACK,
+        }
+    }
+
     /// `RotX(alpha) TransX(a)` of a row applied to the centre: from the pre-rotation frame of
     /// joint `i` (z along its axis, before the joint angle turns it) to frame `i - 1`.
     pub fn fixed_to_parent(&self, row: &MdhRow) -> Ball {
@@ -144,6 +153,21 @@ pub(crate) fn min_distance_rotating(y: &Vector3<f64>, u: &Vector3<f64>, lo: f64,
     ((ry - u).norm() - SLACK).max(0.0)
 }
 
+/// The smallest distance between `u` and `y + t z` over `t` in `[lo, hi]` (m), exact up to
+/// rounding: the z offset is clamped to the interval.
+pub(crate) fn min_distance_sliding(y: &Vector3<f64>, u: &Vector3<f64>, lo: f64, hi: f64) -> f64 {
+    let (a, b) = (y.z + lo - u.z, y.z + hi - u.z);
+    let dz = if a > 0.0 {
+        a
+    } else if b < 0.0 {
+        b
+    } else {
+        0.0
+    };
+    let (dx, dy) = (y.x - u.x, y.y - u.y);
+    ((dx * dx + dy * dy + dz * dz).sqrt() - SLACK).max(0.0)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -171,7 +195,7 @@ mod tests {
                 let down = ball.swept_to_child(&row, lo, hi);
                 for k in 0..=50 {
                     let q = lo + (hi - lo) * k as f64 / 50.0 - row.theta_offset;
-                    let f = mdh_transform(&row, q);
+                    let f = mdh_transform(&row, crate::model::JointKind::Revolute, q);
                     // a point on the surface of the ball, in several directions
                     for dir in [
                         Vector3::x(),

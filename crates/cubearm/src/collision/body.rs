@@ -1,15 +1,14 @@
 //! The rigid body a box belongs to.
 
-use crate::model::DOF;
+use crate::model::MAX_DOF;
 use std::fmt;
 
-/// Who carries a box: the fixed base (with its support), one of the six links, or the
-/// environment.
+/// Who carries a box: the fixed base (with its support), one of the links, or the environment.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Body {
-    /// The base frame: boxes of [`crate::model::Robot::base_boxes`].
+    /// The base frame: boxes of [`crate::model::Model::base_boxes`].
     Base,
-    /// Link `i` (1 to 6), moved by joint `i`: boxes of `robot.joints[i - 1].boxes`, fixed in
+    /// Link `i` (1 to dof), moved by joint `i`: boxes of `robot.joints[i - 1].boxes`, fixed in
     /// link frame `i`.
     Link(usize),
     /// A box of the environment slice given to a check (world frame).
@@ -27,12 +26,12 @@ impl Body {
         }
     }
 
-    /// The body with chain number `k` (0 = base, 1 to 6 = links).
+    /// The body with chain number `k` (0 = base, 1 to dof = links).
     ///
     /// # Panics
-    /// If `k > 6`.
+    /// If `k > MAX_DOF`.
     pub fn from_chain_index(k: usize) -> Body {
-        assert!(k <= DOF, "chain index {k} > {DOF}");
+        assert!(k <= MAX_DOF, "chain index {k} > {MAX_DOF}");
         if k == 0 {
             Body::Base
         } else {

@@ -6,8 +6,8 @@ use super::{
     intersect_obb_obb, Body, BoxId, BoxPair, CollisionData, CollisionError, CollisionOptions,
     Contact, Obb, SkipReason, SkippedPair,
 };
-use crate::kinematics::link_poses;
-use crate::model::{Robot, DOF};
+use crate::kinematics::link_poses_into;
+use crate::model::{check_len, JointKind, Model};
 use nalgebra::Vector3;
 
 /// Cuts per box axis when covering a box with balls for the reach bounds (see [`Ball::cover`]).
@@ -65,8 +65,8 @@ struct Row {
 ///   `B > A`, each box is covered by balls (cells of the box, see `Ball::cover`). A ball fixed in
 ///   link frame `i` is carried to frame `i - 1` as joint `i` moves over its whole (widened)
 ///   range by enclosing the arc its centre sweeps (chord-midpoint ball for spans below pi, the
-///   circle's ball otherwise) and adding the radii: the result holds every position the ball can
-///   take. Sweeping `a`'s ball forward through joints `A + 1 .. j - 1` and `b`'s backward
+///   circle's ball otherwise; for a prismatic joint the segment it slides along) and adding the
+///   radii: the result holds every position the ball can take. Sweeping `a`'s ball forward through joints `A + 1 .. j - 1` and `b`'s backward
 ///   through `B .. j + 1`, the distance between the two swept balls' centres is minimised
 ///   exactly over joint `j`'s range; that minimum less both radii is a lower bound of the
 ///   distance between the two cells over all configurations. The best bound over `j` is kept,
@@ -83,7 +83,7 @@ struct Row {
 /// use cubearm::collision::{Body, CollisionModel, CollisionOptions};
 /// use cubearm::model::Obb;
 /// use nalgebra::{Matrix3, Vector3};
-/// let mut robot = cubearm::Robot::powercube6();
+/// let mut robot = cubearm::Model::builtin("powercube6").unwrap();
 /// // the joint-1 module on the base, the forearm pipe in link frame 4 (z4 from -0.33 to -0.09 m)
 /// let cube = Obb { center: Vector3::new(0.0, 0.0, 0.045), rotation: Matrix3::identity(), size: Vector3::repeat(0.09) };
 /// let pipe = Obb { center: Vector3::new(0.0, 0.0, -0.21), rotation: Matrix3::identity(), size: Vector3::new(0.06, 0.06, 0.24) };
@@ -100,13 +100,15 @@ struct Row {
 /// ```
 #[derive(Debug, Clone)]
 pub struct CollisionModel {
-    robot: Robot,
+    model: Model,
+    /// Whether the model's base frame is the identity (base boxes are then in the world).
+    base_identity: bool,
     options: CollisionOptions,
     boxes: Vec<ModelBox>,
     /// Per body (0 base, k link k): range of its boxes in `boxes`.
-    body_range: [(usize, usize); DOF + 1],
+    body_range: Vec<(usize, usize)>,
     /// Per body: a sphere holding its boxes, centre in the body frame and radius, m.
-    body_sphere: [(Vector3<f64>, f64); DOF + 1],
+    body_sphere: Vec<(Vector3<f64>, f64)>,
     /// Per box: bounding radius, m.
     box_radius: Vec<f64>,
     pairs: Vec<BoxPair>,
@@ -117,19 +119,21 @@ pub struct CollisionModel {
     skipped: Vec<SkippedPair>,
     /// Unreachable pairs as (clearance, flat a, flat b), by increasing clearance.
     fallback: Vec<(f64, usize, usize)>,
-    /// `reach[j - 1][k - 1]`: upper bound of the distance from joint j's axis to link k's boxes
-    /// at any joint angles, m (0 for j > k).
-    reach: [[f64; DOF]; DOF],
+    /// `reach[(j - 1) * dof + k - 1]`: upper bound of the distance from joint j's axis to link
+    /// k's boxes at any joint angles, m (0 for j > k).
+    reach: Vec<f64>,
+    /// Per joint: whether it slides (its speed moves points at that speed, whatever their reach).
+    prismatic: Vec<bool>,
     /// Joint ranges widened by half the padding: outside them the unreachable pairs are tested.
-    safe_lo: [f64; DOF],
-    safe_hi: [f64; DOF],
+    safe_lo: Vec<f64>,
+    safe_hi: Vec<f64>,
 }
 
 impl CollisionModel {
     /// Builds the model: collects the boxes, computes the pair list once and the reach bounds.
     ///
     /// # Arguments
-    /// * `robot` - the arm; its `base_boxes` and `joints[i].boxes` are the boxes (copied).
+    /// * `model` - the arm; its `base_boxes` and `joints[i].boxes` are the boxes (copied).
     /// * `options` - which pairs to skip, see [`CollisionOptions`].
     ///
     /// # Returns
@@ -145,10 +149,12 @@ impl CollisionModel {
     /// let m = CollisionModel::new(&cubearm::Robot::powercube6(), CollisionOptions::default()).unwrap();
     /// assert_eq!(m.pairs().len() + m.skipped().len(), m.num_boxes() * (m.num_boxes().max(1) - 1) / 2);
     /// ```
-    pub fn new(robot: &Robot, options: CollisionOptions) -> Result<Self, CollisionError> {
+    pub fn new(model: &Model, options: CollisionOptions) -> Result<Self, CollisionError> {
         options.validate()?;
+        let robot = model;
+        let dof = model.dof();
         let mut boxes = Vec::new();
-        let mut body_range = [(0, 0); DOF + 1];
+        let mut body_range = vec![(0, 0); dof + 1];
         for (body, range) in body_range.iter_mut().enumerate() {
             let list = if body == 0 {
                 &robot.base_boxes
@@ -170,16 +176,16 @@ impl CollisionModel {
             *range = (start, boxes.len());
         }
         let box_radius: Vec<f64> = boxes.iter().map(|b| b.local.bounding_radius()).collect();
-        let body_sphere = std::array::from_fn(|body| {
-            let (s, e) = body_range[body];
-            body_sphere(&boxes[s..e])
-        });
+        let body_sphere: Vec<_> = body_range
+            .iter()
+            .map(|&(s, e)| body_sphere(&boxes[s..e]))
+            .collect();
         let pad = options.limit_padding;
-        let joints: [JointRange; DOF] = std::array::from_fn(|i| {
-            let j = &robot.joints[i];
-            let o = j.mdh.theta_offset;
-            (j.mdh, o + j.q_min - pad, o + j.q_max + pad)
-        });
+        let joints: Vec<JointRange> = robot
+            .joints
+            .iter()
+            .map(|j| JointRange::new(j.mdh, j.kind, j.limits.q_min - pad, j.limits.q_max + pad))
+            .collect();
         let cover: Vec<Vec<Ball>> = boxes
             .iter()
             .map(|b| Ball::cover(&b.local, COVER_CUTS))
@@ -191,8 +197,8 @@ impl CollisionModel {
         let mut rows = Vec::new();
         let mut skipped = Vec::new();
         let mut fallback = Vec::new();
-        for body_a in 0..=DOF {
-            for body_b in body_a..=DOF {
+        for body_a in 0..=dof {
+            for body_b in body_a..=dof {
                 let row_start = rows.len();
                 let (sa, ea) = body_range[body_a];
                 let (sb, eb) = body_range[body_b];
@@ -247,8 +253,24 @@ impl CollisionModel {
         }
         fallback.sort_by(|x, y| x.0.total_cmp(&y.0));
 
-        let mut reach = [[0.0; DOF]; DOF];
-        for k in 1..=DOF {
+        let mut reach = vec![0.0; dof * dof];
+        // over every angle, so that the speed bound holds off the limits too (for the paper's
+        // arm every range spans at least pi anyway, which sweeps the same balls); a slide over
+        // its padded range
+        let any_angle: Vec<JointRange> = robot
+            .joints
+            .iter()
+            .zip(&joints)
+            .map(|(j, padded)| match j.kind {
+                JointKind::Revolute => JointRange {
+                    lo: -std::f64::consts::PI,
+                    hi: std::f64::consts::PI,
+                    ..*padded
+                },
+                JointKind::Prismatic => *padded,
+            })
+            .collect();
+        for k in 1..=dof {
             let (s, e) = body_range[k];
             if s == e {
                 continue;
@@ -261,15 +283,6 @@ impl CollisionModel {
                 .map(|c| Ball { c, r: 0.0 })
                 .collect();
             let cells: Vec<Ball> = cover[s..e].iter().flatten().copied().collect();
-            // over every angle, so that the speed bound holds off the limits too (for this arm
-            // every range spans at least pi anyway, which sweeps the same balls)
-            let any_angle: [JointRange; DOF] = std::array::from_fn(|i| {
-                (
-                    robot.joints[i].mdh,
-                    -std::f64::consts::PI,
-                    std::f64::consts::PI,
-                )
-            });
             // bound via link lengths: |x in frame j| <= |x in frame k| + sum of the offsets
             let corner = boxes[s..e]
                 .iter()
@@ -278,17 +291,25 @@ impl CollisionModel {
                 .fold(0.0, f64::max);
             for j in 1..=k {
                 let offsets: f64 = (j + 1..=k)
-                    .map(|m| robot.joints[m - 1].mdh.a.hypot(robot.joints[m - 1].mdh.d))
+                    .map(|m| {
+                        let r = &any_angle[m - 1];
+                        let d = match r.kind {
+                            JointKind::Revolute => r.row.d.abs(),
+                            JointKind::Prismatic => r.lo.abs().max(r.hi.abs()),
+                        };
+                        r.row.a.hypot(d)
+                    })
                     .sum();
                 let by_length = corner + offsets + 1e-9;
                 let by_corners = axis_distance_bound(&any_angle, j, k, &corners);
                 let by_cells = axis_distance_bound(&any_angle, j, k, &cells);
-                reach[j - 1][k - 1] = by_length.min(by_corners).min(by_cells);
+                reach[(j - 1) * dof + k - 1] = by_length.min(by_corners).min(by_cells);
             }
         }
         let half = 0.5 * pad;
         Ok(CollisionModel {
-            robot: robot.clone(),
+            model: model.clone(),
+            base_identity: model.base.is_identity(),
             options,
             boxes,
             body_range,
@@ -301,14 +322,24 @@ impl CollisionModel {
             skipped,
             fallback,
             reach,
-            safe_lo: std::array::from_fn(|i| robot.joints[i].q_min - half),
-            safe_hi: std::array::from_fn(|i| robot.joints[i].q_max + half),
+            prismatic: robot
+                .joints
+                .iter()
+                .map(|j| j.kind == JointKind::Prismatic)
+                .collect(),
+            safe_lo: robot.joints.iter().map(|j| j.limits.q_min - half).collect(),
+            safe_hi: robot.joints.iter().map(|j| j.limits.q_max + half).collect(),
         })
     }
 
-    /// The robot the model was built from.
-    pub fn robot(&self) -> &Robot {
-        &self.robot
+    /// The arm the model was built from.
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// Number of bodies: the base and one per link (dof + 1).
+    pub fn num_bodies(&self) -> usize {
+        self.body_range.len()
     }
 
     /// The options the model was built with.
@@ -321,7 +352,7 @@ impl CollisionModel {
         self.boxes.len()
     }
 
-    /// Every robot box, base first then links 1 to 6, each in file order.
+    /// Every robot box, base first then links 1 to dof, each in file order.
     pub fn box_ids(&self) -> impl Iterator<Item = BoxId> + '_ {
         self.boxes.iter().map(|b| b.id)
     }
@@ -345,8 +376,8 @@ impl CollisionModel {
     /// over all configurations (any joint angles), m.
     ///
     /// # Arguments
-    /// * `j` - joint, 1 to 6.
-    /// * `k` - link, 1 to 6.
+    /// * `j` - joint, 1 to dof.
+    /// * `k` - link, 1 to dof.
     ///
     /// # Returns
     /// The smallest of three bounds: the boxes' corners swept back to frame `j` over every angle
@@ -357,24 +388,38 @@ impl CollisionModel {
     /// link `k`) or link `k` has no boxes.
     ///
     /// # Panics
-    /// If `j` or `k` is not in 1 to 6.
+    /// If `j` or `k` is not in 1 to dof.
     pub fn reach_radius(&self, j: usize, k: usize) -> f64 {
+        let dof = self.model.dof();
         assert!(
-            (1..=DOF).contains(&j) && (1..=DOF).contains(&k),
-            "joint and link are 1 to 6"
+            (1..=dof).contains(&j) && (1..=dof).contains(&k),
+            "joint and link are 1 to {dof}, got {j} and {k}"
         );
-        self.reach[j - 1][k - 1]
+        self.reach[(j - 1) * dof + k - 1]
     }
 
     /// An upper bound of the speed of any point of any box when every joint `j` moves at most at
-    /// `max_velocity[j]` (rad/s): `max_k sum_{j <= k} V_j r_{j,k}`, m/s, with
-    /// `r_{j,k}` = [`CollisionModel::reach_radius`] (a point at distance `r` from an axis turning
-    /// at `w` moves at `w r`; the velocities of the joints up the chain add).
-    pub fn max_point_speed(&self, max_velocity: &[f64; DOF]) -> f64 {
-        (1..=DOF)
+    /// `max_velocity[j]` (rad/s, m/s for a prismatic joint): `max_k sum_{j <= k} V_j r_{j,k}`,
+    /// m/s, with `r_{j,k}` = [`CollisionModel::reach_radius`] (a point at distance `r` from an
+    /// axis turning at `w` moves at `w r`; the velocities of the joints up the chain add), and
+    /// `r_{j,k} = 1` for a prismatic joint `j` (a slide moves every point at its speed).
+    ///
+    /// # Panics
+    /// If `max_velocity` does not have the model's dof.
+    pub fn max_point_speed(&self, max_velocity: &[f64]) -> f64 {
+        let dof = self.model.dof();
+        check_len("max_point_speed: max_velocity", dof, max_velocity.len());
+        (1..=dof)
             .map(|k| {
                 (1..=k)
-                    .map(|j| max_velocity[j - 1].abs() * self.reach[j - 1][k - 1])
+                    .map(|j| {
+                        let r = if self.prismatic[j - 1] {
+                            1.0
+                        } else {
+                            self.reach[(j - 1) * dof + k - 1]
+                        };
+                        max_velocity[j - 1].abs() * r
+                    })
                     .sum::<f64>()
             })
             .fold(0.0, f64::max)
@@ -386,7 +431,7 @@ impl CollisionModel {
     /// [`super::first_collision_along_trajectory`]).
     ///
     /// # Arguments
-    /// * `max_velocity` - bounds `|qd_j| <= V_j`, rad/s, each finite and > 0.
+    /// * `max_velocity` - bounds `|qd_j| <= V_j`, rad/s (m/s), each finite and > 0, the dof.
     /// * `margin` - m, finite and > 0.
     ///
     /// # Returns
@@ -395,9 +440,12 @@ impl CollisionModel {
     ///
     /// # Errors
     /// [`CollisionError::InvalidMargin`], [`CollisionError::InvalidVelocityBound`].
+    ///
+    /// # Panics
+    /// If `max_velocity` does not have the model's dof.
     pub fn trajectory_step(
         &self,
-        max_velocity: &[f64; DOF],
+        max_velocity: &[f64],
         margin: f64,
     ) -> Result<f64, CollisionError> {
         if !(margin.is_finite() && margin > 0.0) {
@@ -432,24 +480,23 @@ impl CollisionModel {
     ///
     /// # Arguments
     /// * `data` - scratch (from [`CollisionModel::data`]; resized if it came from another model).
-    /// * `q` - joint angles, rad. Outside the joint limits (by more than half the padding) the
-    ///   unreachable pairs are tested too, so the answer stays correct. NaN angles give `true`.
-    /// * `env` - environment boxes in the base frame (half extents >= 0, see [`Obb::validate`]).
+    /// * `q` - joint values (rad or m), the model's dof. Outside the joint limits (by more than
+    ///   half the padding) the unreachable pairs are tested too, so the answer stays correct.
+    ///   NaN values give `true`.
+    /// * `env` - environment boxes in the world frame (half extents >= 0, see
+    ///   [`Obb::validate`]).
     /// * `margin` - m; pairs closer than this collide (see [`intersect_obb_obb`] for how; negative
     ///   is 0, NaN makes everything collide).
     ///
     /// # Returns
     /// `true` if some pair collides (stops at the first), `false` if the configuration is free.
     ///
+    /// # Panics
+    /// If `q` does not have the model's dof.
+    ///
     /// # Example
     /// See [`CollisionModel`].
-    pub fn check(
-        &self,
-        data: &mut CollisionData,
-        q: &[f64; DOF],
-        env: &[Obb],
-        margin: f64,
-    ) -> bool {
+    pub fn check(&self, data: &mut CollisionData, q: &[f64], env: &[Obb], margin: f64) -> bool {
         self.run(data, q, env, margin, false, &mut |_| true)
     }
 
@@ -459,7 +506,7 @@ impl CollisionModel {
     pub fn collisions(
         &self,
         data: &mut CollisionData,
-        q: &[f64; DOF],
+        q: &[f64],
         env: &[Obb],
         margin: f64,
     ) -> Vec<Contact> {
@@ -473,7 +520,7 @@ impl CollisionModel {
     pub fn collisions_into(
         &self,
         data: &mut CollisionData,
-        q: &[f64; DOF],
+        q: &[f64],
         env: &[Obb],
         margin: f64,
         out: &mut Vec<Contact>,
@@ -485,30 +532,28 @@ impl CollisionModel {
         });
     }
 
-    /// Every robot box in the base frame at `q` (rad), in [`CollisionModel::box_ids`] order, for
-    /// drawing and for comparison with other libraries.
-    pub fn boxes_world(&self, q: &[f64; DOF]) -> Vec<(BoxId, Obb)> {
-        let frames = link_poses(&self.robot, q);
+    /// Every robot box in the world frame at `q` (rad or m), in [`CollisionModel::box_ids`]
+    /// order, for drawing and for comparison with other libraries.
+    ///
+    /// # Panics
+    /// If `q` does not have the model's dof.
+    pub fn boxes_world(&self, q: &[f64]) -> Vec<(BoxId, Obb)> {
+        let mut data = self.data();
+        self.update(&mut data, q);
         self.boxes
             .iter()
-            .map(|b| {
-                let w = if b.body == 0 {
-                    b.local
-                } else {
-                    b.local.transformed(&frames[b.body - 1])
-                };
-                (b.id, w)
-            })
+            .map(|b| (b.id, b.local.transformed(&data.frames[b.body])))
             .collect()
     }
 
-    /// Starts a check at `q`: link poses and body spheres into `data`, every box marked stale.
-    fn update(&self, data: &mut CollisionData, q: &[f64; DOF]) {
-        data.fit(self.boxes.len());
+    /// Starts a check at `q`: body poses and spheres into `data`, every box marked stale.
+    fn update(&self, data: &mut CollisionData, q: &[f64]) {
+        check_len("collision check: q", self.model.dof(), q.len());
+        data.fit(self.boxes.len(), self.num_bodies());
         data.generation = data.generation.wrapping_add(1);
-        let frames = link_poses(&self.robot, q);
-        data.frames[1..].copy_from_slice(&frames);
-        for body in 0..=DOF {
+        data.frames[0] = self.model.base;
+        link_poses_into(&self.model, q, &mut data.frames[1..]);
+        for body in 0..self.num_bodies() {
             let (c, r) = self.body_sphere[body];
             let f = &data.frames[body];
             data.body_center[body] = f.r * c + f.p;
@@ -516,14 +561,14 @@ impl CollisionModel {
         }
     }
 
-    /// Box `k` in the base frame, computed at most once per check.
+    /// Box `k` in the world frame, computed at most once per check.
     #[inline]
     fn ensure(&self, data: &mut CollisionData, k: usize) {
         if data.stamp[k] == data.generation {
             return;
         }
         let b = &self.boxes[k];
-        data.world[k] = if b.body == 0 {
+        data.world[k] = if b.body == 0 && self.base_identity {
             b.local
         } else {
             let f = &data.frames[b.body];
@@ -566,7 +611,7 @@ impl CollisionModel {
     pub(crate) fn run(
         &self,
         data: &mut CollisionData,
-        q: &[f64; DOF],
+        q: &[f64],
         env: &[Obb],
         margin: f64,
         force_all: bool,
@@ -656,7 +701,7 @@ impl CollisionModel {
                 let rr = r + grow;
                 out > rr * rr
             };
-            for body in first_body..=DOF {
+            for body in first_body..self.num_bodies() {
                 let (s, t) = self.body_range[body];
                 if s == t || far(&data.body_center[body], data.body_radius[body]) {
                     continue;

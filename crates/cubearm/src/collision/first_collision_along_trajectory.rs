@@ -1,7 +1,7 @@
 //! Checking a whole trajectory with a step that provably covers the motion between samples.
 
 use super::{CollisionData, CollisionError, CollisionModel, Obb, TrajectoryHit};
-use crate::model::DOF;
+use crate::model::{check_len, JointVec, MAX_DOF};
 
 /// Largest number of samples [`first_collision_along_trajectory`] takes (about 100 s of checks
 /// at 1 us each); more gives [`CollisionError::TooManySamples`].
@@ -23,12 +23,13 @@ pub const MAX_TRAJECTORY_SAMPLES: u64 = 100_000_000;
 ///
 /// # Arguments
 /// * `model`, `data` - the collision model and its scratch.
-/// * `trajectory` - joint angles (rad) at time `t` (s), for `t` in `[0, duration]`.
+/// * `trajectory` - writes the joint values (rad or m, the model's dof) at time `t` (s), for `t`
+///   in `[0, duration]`, into its second argument.
 /// * `duration` - s, finite and >= 0.
 /// * `max_velocity` - `V_j`, rad/s: bounds the trajectory must respect (e.g. the planner's
 ///   velocity limits). Checked between samples (the mean speed over each step), which catches
 ///   gross violations but cannot prove the bound.
-/// * `env` - environment boxes, base frame.
+/// * `env` - environment boxes, world frame.
 /// * `margin` - m, finite and > 0.
 ///
 /// # Returns
@@ -50,22 +51,28 @@ pub const MAX_TRAJECTORY_SAMPLES: u64 = 100_000_000;
 /// let model = CollisionModel::new(&robot, CollisionOptions::default()).unwrap();
 /// let mut data = model.data();
 /// let hit = first_collision_along_trajectory(
-///     &model, &mut data, |t| [0.0, -t, 0.0, 0.0, 0.0, 0.0], 1.0, &[1.0; 6], &[], 0.01,
+///     &model, &mut data, |t, q| q.copy_from_slice(&[0.0, -t, 0.0, 0.0, 0.0, 0.0]), 1.0, &[1.0; 6], &[], 0.01,
 /// ).unwrap();
 /// assert!(hit.is_none()); // no link boxes: nothing can collide
 /// ```
 pub fn first_collision_along_trajectory<F>(
     model: &CollisionModel,
     data: &mut CollisionData,
-    trajectory: F,
+    mut trajectory: F,
     duration: f64,
-    max_velocity: &[f64; DOF],
+    max_velocity: &[f64],
     env: &[Obb],
     margin: f64,
 ) -> Result<Option<TrajectoryHit>, CollisionError>
 where
-    F: Fn(f64) -> [f64; DOF],
+    F: FnMut(f64, &mut [f64]),
 {
+    let dof = model.model().dof();
+    check_len(
+        "first_collision_along_trajectory: max_velocity",
+        dof,
+        max_velocity.len(),
+    );
     if !(duration.is_finite() && duration >= 0.0) {
         return Err(CollisionError::InvalidDuration(duration));
     }
@@ -90,15 +97,17 @@ where
     let dt = if n == 0 { 0.0 } else { duration / n as f64 };
     // without padding the unreachable pairs are tested at every sample (see above)
     let force_all = model.options().limit_padding == 0.0;
-    let mut prev: Option<[f64; DOF]> = None;
+    let (mut q, mut prev) = ([0.0; MAX_DOF], [0.0; MAX_DOF]);
     for i in 0..=n {
         let t = if i == n { duration } else { i as f64 * dt };
-        let q = trajectory(t);
+        trajectory(t, &mut q[..dof]);
+        let q = &q[..dof];
         if let Some(j) = q.iter().position(|v| !v.is_finite()) {
             return Err(CollisionError::NonFiniteTrajectory { joint: j + 1, t });
         }
-        if let Some(p) = prev {
-            for j in 0..DOF {
+        if i > 0 {
+            let p = &prev[..dof];
+            for j in 0..dof {
                 let speed = (q[j] - p[j]).abs() / dt;
                 if speed > max_velocity[j] * (1.0 + 1e-9) + 1e-12 / dt {
                     return Err(CollisionError::VelocityBoundExceeded {
@@ -111,14 +120,15 @@ where
             }
         }
         let mut first = None;
-        model.run(data, &q, env, margin, force_all, &mut |c| {
+        model.run(data, q, env, margin, force_all, &mut |c| {
             first = Some(c);
             true
         });
         if let Some(contact) = first {
+            let q: JointVec = q.iter().copied().collect();
             return Ok(Some(TrajectoryHit { t, q, contact }));
         }
-        prev = Some(q);
+        prev[..dof].copy_from_slice(q);
     }
     Ok(None)
 }

@@ -8,8 +8,9 @@
 //! configurations ([`CollisionModel::check`], [`CollisionModel::collisions`]) and whole
 //! trajectories ([`first_collision_along_trajectory`]) against itself and environment boxes.
 //!
-//! Units: m, rad, s. Frames: boxes of the environment and every box returned are in the base
-//! frame.
+//! Units: m, rad, s. Frames: boxes of the environment and every box returned are in the world
+//! frame (the robot's `[[base_box]]` boxes are fixed in its base frame, placed by
+//! [`crate::model::Model::base`]).
 //!
 //! ```
 //! use cubearm::collision::{intersect_obb_obb, Obb};

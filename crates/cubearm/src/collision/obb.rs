@@ -55,7 +55,7 @@ impl Obb {
     /// The box of a robot file, in the frame it is attached to (full sizes halved).
     ///
     /// # Arguments
-    /// * `b` - a box of [`crate::model::Robot::base_boxes`] or [`crate::model::Joint::boxes`].
+    /// * `b` - a box of [`crate::model::Model::base_boxes`] or [`crate::model::Joint::boxes`].
     pub fn from_model(b: &model::Obb) -> Self {
         Obb::new(b.center, b.rotation, 0.5 * b.size)
     }

@@ -2,23 +2,23 @@
 //! `u(k) = -kd1 e1(k) - kd2 e2(k) + qdd_ref(k)`, optionally saturated at the module's limits.
 
 use super::Gains;
-use crate::model::{Robot, DOF};
+use crate::model::Model;
 
 /// Limits the commanded acceleration so that the module is never asked for more than it can do.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Saturation {
-    /// Largest |u| per joint, rad/s^2.
-    pub max_acceleration: [f64; DOF],
-    /// Largest |velocity| per joint that one period of `u` may lead to, rad/s.
-    pub max_velocity: [f64; DOF],
+    /// Largest |u| per joint, rad/s^2 (m/s^2 for a prismatic joint).
+    pub max_acceleration: Vec<f64>,
+    /// Largest |velocity| per joint that one period of `u` may lead to, rad/s (m/s).
+    pub max_velocity: Vec<f64>,
 }
 
 impl Saturation {
-    /// The modules' own limits (Table II, from the robot file).
-    pub fn from_robot(robot: &Robot) -> Self {
+    /// The joints' own limits (Table II, from the robot file).
+    pub fn from_robot(model: &Model) -> Self {
         Saturation {
-            max_acceleration: std::array::from_fn(|j| robot.joints[j].actuator.max_acceleration),
-            max_velocity: std::array::from_fn(|j| robot.joints[j].actuator.max_velocity),
+            max_acceleration: model.joints.iter().map(|j| j.limits.acceleration).collect(),
+            max_velocity: model.joints.iter().map(|j| j.limits.velocity).collect(),
         }
     }
 }
@@ -112,7 +112,7 @@ mod tests {
 
     #[test]
     fn saturates_at_the_acceleration_limit() {
-        let robot = Robot::powercube6();
+        let robot = crate::Robot::powercube6();
         let mut c = paper();
         c.saturation = Some(Saturation::from_robot(&robot));
         let r = JointReference {

@@ -4,11 +4,13 @@
 use super::{mean_period, Controller, Gains, JointReference, Saturation};
 use crate::dynamics::rnea;
 use crate::error::{Error, Result};
-use crate::model::{Robot, DOF};
-use crate::plant::{motor_current, Plant};
+use crate::model::{Motor, MAX_DOF};
+use crate::plant::{module_current, Plant};
+use crate::Robot;
 
-/// A joint-space reference: time (s) to positions (rad), velocities (rad/s), accelerations (rad/s^2).
-pub type Reference<'a> = &'a dyn Fn(f64) -> ([f64; DOF], [f64; DOF], [f64; DOF]);
+/// A joint-space reference: at time `t` (s) it writes the positions (rad or m), velocities and
+/// accelerations of every joint into its three slices (the plant's dof each).
+pub type Reference<'a> = &'a dyn Fn(f64, &mut [f64], &mut [f64], &mut [f64]);
 
 /// How [`run`] starts and what it adds to the bare loop.
 #[derive(Debug, Clone)]
@@ -16,11 +18,13 @@ pub struct RunOptions<'a> {
     /// Put the plant at rest at the reference's start plus `initial_offset` first (true), or start
     /// from wherever it is (false, e.g. a real arm).
     pub place: bool,
-    /// Added to the reference's start position when placing, rad (Fig. 3: -90 deg on joint 2).
-    pub initial_offset: [f64; DOF],
+    /// Added to the reference's start position when placing, rad (Fig. 3: -90 deg on joint 2);
+    /// empty for none, else one value per joint.
+    pub initial_offset: Vec<f64>,
     /// Limits on `u`, if any.
     pub saturation: Option<Saturation>,
-    /// The robot whose motor model predicts the current from the reference; `None`: no prediction.
+    /// The robot whose motor model predicts the current from the reference; `None`: no
+    /// prediction. Its joints must all have a motor model.
     pub robot: Option<&'a Robot>,
     /// Redesign the gains every cycle for the mean period measured so far (joint 1's stamps).
     pub adapt_to_measured_period: bool,
@@ -30,7 +34,7 @@ impl Default for RunOptions<'_> {
     fn default() -> Self {
         RunOptions {
             place: true,
-            initial_offset: [0.0; DOF],
+            initial_offset: Vec::new(),
             saturation: None,
             robot: None,
             adapt_to_measured_period: false,
@@ -61,7 +65,7 @@ pub struct JointSamples {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Run {
     /// Per joint, base to flange.
-    pub joints: [JointSamples; DOF],
+    pub joints: Vec<JointSamples>,
     /// Time of each current sample (the last reading of a cycle), s.
     pub current_t: Vec<f64>,
     /// Supply current the plant measured, A (empty if it measures none).
@@ -88,16 +92,21 @@ impl Run {
 
     /// Largest |position error| (rad) and |velocity error| (rad/s) of each joint over readings at
     /// or after `t0` (s).
-    pub fn max_errors_after(&self, t0: f64) -> ([f64; DOF], [f64; DOF]) {
+    pub fn max_errors_after(&self, t0: f64) -> (Vec<f64>, Vec<f64>) {
         let max_after = |j: usize, e: Vec<f64>| {
             e.iter()
                 .zip(&self.joints[j].t)
                 .filter(|(_, &t)| t >= t0)
                 .fold(0.0f64, |m, (e, _)| m.max(e.abs()))
         };
+        let n = self.joints.len();
         (
-            std::array::from_fn(|j| max_after(j, self.position_error(j))),
-            std::array::from_fn(|j| max_after(j, self.velocity_error(j))),
+            (0..n)
+                .map(|j| max_after(j, self.position_error(j)))
+                .collect(),
+            (0..n)
+                .map(|j| max_after(j, self.velocity_error(j)))
+                .collect(),
         )
     }
 
@@ -111,12 +120,13 @@ impl Run {
 }
 
 /// Runs the loop on `plant` until a reading's time stamp passes `t_end` (s): each cycle reads and
-/// commands joints 1 to 6 in turn with `u = -Kd e + qdd_ref`, the reference taken at the reading's
-/// own time stamp; after each cycle it samples the supply current.
+/// commands joints 1 to n in turn with `u = -Kd e + qdd_ref`, the reference taken at the
+/// reading's own time stamp; after each cycle it samples the supply current.
 ///
 /// # Errors
-/// [`Error::Input`] for a bad `t_end` or a reference that is not finite; whatever the plant
-/// returns.
+/// [`Error::Input`] for a bad `t_end`, an `initial_offset` or saturation of another length than
+/// the plant's joints, a robot of another dof, or a reference that is not finite;
+/// [`Error::Model`] when the prediction's robot lacks a motor model; whatever the plant returns.
 pub fn run(
     plant: &mut dyn Plant,
     reference: Reference<'_>,
@@ -129,30 +139,56 @@ pub fn run(
             "t_end must be finite and >= 0 s, got {t_end}"
         )));
     }
+    let n = plant.dof();
+    let wrong = |what: &str, got: usize| {
+        Err(Error::Input(format!(
+            "{what}: expected {n} joint values (the plant's joints), got {got}"
+        )))
+    };
+    if !options.initial_offset.is_empty() && options.initial_offset.len() != n {
+        return wrong("initial_offset", options.initial_offset.len());
+    }
+    if let Some(s) = &options.saturation {
+        if s.max_acceleration.len() != n || s.max_velocity.len() != n {
+            return wrong(
+                "saturation",
+                s.max_acceleration.len().min(s.max_velocity.len()),
+            );
+        }
+    }
+    let motors: Option<(&Robot, Vec<&Motor>)> = match options.robot {
+        None => None,
+        Some(r) if r.dof() != n => return wrong("robot", r.dof()),
+        Some(r) => Some((r, r.motors()?)),
+    };
     let mut controller = Controller {
         gains,
-        saturation: options.saturation,
+        saturation: options.saturation.clone(),
     };
+    let (mut q, mut qd, mut qdd) = ([0.0; MAX_DOF], [0.0; MAX_DOF], [0.0; MAX_DOF]);
     if options.place {
-        let (q0, _, _) = checked(reference, 0.0)?;
-        let start: [f64; DOF] = std::array::from_fn(|j| q0[j] + options.initial_offset[j]);
-        plant.place(&start)?;
+        checked(reference, 0.0, &mut q[..n], &mut qd[..n], &mut qdd[..n])?;
+        let mut start = q;
+        for (s, o) in start.iter_mut().zip(&options.initial_offset) {
+            *s += o;
+        }
+        plant.place(&start[..n])?;
     }
     let mut out = Run {
-        joints: Default::default(),
+        joints: vec![JointSamples::default(); n],
         current_t: Vec::new(),
         current_measured: Vec::new(),
         current_predicted: Vec::new(),
         gains,
     };
     'cycles: loop {
-        let mut last = (0.0, [0.0; DOF], [0.0; DOF], [0.0; DOF]);
-        for j in 0..DOF {
+        let mut last_t = 0.0;
+        for j in 0..n {
             let m = plant.measure(j)?;
             if m.t > t_end {
                 break 'cycles;
             }
-            let (q, qd, qdd) = checked(reference, m.t)?;
+            checked(reference, m.t, &mut q[..n], &mut qd[..n], &mut qdd[..n])?;
             let r = JointReference {
                 q: q[j],
                 qd: qd[j],
@@ -168,16 +204,19 @@ pub fn run(
             s.q.push(m.q);
             s.qd.push(m.qd);
             s.u.push(u);
-            last = (m.t, q, qd, qdd);
+            last_t = m.t;
         }
         let measured = plant.supply_current();
-        if measured.is_some() || options.robot.is_some() {
-            let (t, q, qd, qdd) = last;
-            out.current_t.push(t);
+        if measured.is_some() || motors.is_some() {
+            // q, qd, qdd still hold the reference at the cycle's last reading
+            out.current_t.push(last_t);
             out.current_measured.extend(measured);
-            if let Some(robot) = options.robot {
-                let tau = rnea(robot, &q, &qd, &qdd);
-                out.current_predicted.push(motor_current(robot, &qd, &tau));
+            if let Some((robot, motors)) = &motors {
+                let tau = rnea(robot, &q[..n], &qd[..n], &qdd[..n]);
+                let i: f64 = (0..n)
+                    .map(|j| module_current(motors[j], qd[j], tau[j]))
+                    .sum();
+                out.current_predicted.push(i);
             }
         }
         if options.adapt_to_measured_period && out.joints[0].t.len() >= 2 {
@@ -188,14 +227,24 @@ pub fn run(
     Ok(out)
 }
 
-/// The reference at `t`, or [`Error::Input`] if any value is not finite.
-fn checked(reference: Reference<'_>, t: f64) -> Result<([f64; DOF], [f64; DOF], [f64; DOF])> {
-    let r = reference(t);
-    if r.0.iter().chain(&r.1).chain(&r.2).all(|v| v.is_finite()) {
-        Ok(r)
+/// The reference at `t` into `q`, `qd`, `qdd`, or [`Error::Input`] if any value is not finite.
+fn checked(
+    reference: Reference<'_>,
+    t: f64,
+    q: &mut [f64],
+    qd: &mut [f64],
+    qdd: &mut [f64],
+) -> Result<()> {
+    reference(t, q, qd, qdd);
+    if q.iter()
+        .chain(qd.iter())
+        .chain(qdd.iter())
+        .all(|v| v.is_finite())
+    {
+        Ok(())
     } else {
         Err(Error::Input(format!(
-            "the reference is not finite at t = {t} s: {r:?}"
+            "the reference is not finite at t = {t} s: q {q:?}, qd {qd:?}, qdd {qdd:?}"
         )))
     }
 }

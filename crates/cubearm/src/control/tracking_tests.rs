@@ -2,9 +2,28 @@
 //! figures, timing, determinism and speed.
 
 use super::*;
-use crate::model::{Robot, DOF};
 use crate::plant::{BusTiming, IdealPlant, Plant, PowerCubeConfig, PowerCubePlant, PAPER_PERIOD};
+use crate::Robot;
 use std::f64::consts::{FRAC_PI_2, TAU};
+
+/// The paper's arm's joints.
+const DOF: usize = 6;
+
+type Triple = ([f64; DOF], [f64; DOF], [f64; DOF]);
+
+/// A reference written as a function returning `(q, qd, qdd)`, in the form [`run`] takes.
+fn reference(f: impl Fn(f64) -> Triple) -> impl Fn(f64, &mut [f64], &mut [f64], &mut [f64]) {
+    move |t, q, qd, qdd| {
+        let (a, b, c) = f(t);
+        q.copy_from_slice(&a);
+        qd.copy_from_slice(&b);
+        qdd.copy_from_slice(&c);
+    }
+}
+
+fn ideal() -> IdealPlant {
+    IdealPlant::new(DOF, BusTiming::exact(PAPER_PERIOD, DOF), 0).unwrap()
+}
 
 const C: [f64; DOF] = [0.2, -1.2, -1.0, 0.3, -0.4, 0.1];
 const A: [f64; DOF] = [0.22, 0.3, -0.3, 0.25, 0.4, -0.5];
@@ -48,14 +67,14 @@ fn paper_gains() -> Gains {
 fn ideal_plant_from_minus_90_deg_converges_without_position_overshoot() {
     // Fig. 3: joint 2 started 90 deg off, "no position overshoot", error gone "over the first 5
     // seconds", and "some overshoot" of the velocity.
-    let mut plant = IdealPlant::new(BusTiming::exact(PAPER_PERIOD), 0).unwrap();
-    let mut offset = [0.0; DOF];
+    let mut plant = ideal();
+    let mut offset = vec![0.0; DOF];
     offset[1] = -FRAC_PI_2;
     let options = RunOptions {
         initial_offset: offset,
         ..Default::default()
     };
-    let r = run(&mut plant, &smooth, paper_gains(), 8.0, &options).unwrap();
+    let r = run(&mut plant, &reference(smooth), paper_gains(), 8.0, &options).unwrap();
     let e = r.position_error(1);
     let ev = r.velocity_error(1);
     assert!((e[0] + FRAC_PI_2).abs() < 1e-5);
@@ -86,13 +105,13 @@ fn ideal_plant_closed_loop_has_the_designed_poles() {
     // Regulation to a constant reference: the error follows e(k+2) = s e(k+1) - p e(k) with
     // s = z1 + z2, p = z1 z2 exactly. Fit s and p by least squares from the run.
     let hold = |_t: f64| ([0.5; DOF], [0.0; DOF], [0.0; DOF]);
-    let mut plant = IdealPlant::new(BusTiming::exact(PAPER_PERIOD), 0).unwrap();
+    let mut plant = ideal();
     let options = RunOptions {
-        initial_offset: [0.3, -0.2, 0.1, 0.4, -0.5, 0.25],
+        initial_offset: vec![0.3, -0.2, 0.1, 0.4, -0.5, 0.25],
         ..Default::default()
     };
     let g = paper_gains();
-    let r = run(&mut plant, &hold, g, 1.0, &options).unwrap();
+    let r = run(&mut plant, &reference(hold), g, 1.0, &options).unwrap();
     for j in 0..DOF {
         let e = r.position_error(j);
         let (mut a11, mut a12, mut a22, mut b1, mut b2) = (0.0, 0.0, 0.0, 0.0, 0.0);
@@ -120,7 +139,14 @@ fn powercube_run(seed: u64, seconds: f64) -> Run {
         robot: Some(&robot),
         ..Default::default()
     };
-    run(&mut plant, &smooth, paper_gains(), seconds, &options).unwrap()
+    run(
+        &mut plant,
+        &reference(smooth),
+        paper_gains(),
+        seconds,
+        &options,
+    )
+    .unwrap()
 }
 
 #[test]
@@ -171,7 +197,7 @@ fn the_model_current_matches_the_prediction_without_model_error() {
         robot: Some(&robot),
         ..Default::default()
     };
-    let r = run(&mut plant, &smooth, paper_gains(), 6.0, &options).unwrap();
+    let r = run(&mut plant, &reference(smooth), paper_gains(), 6.0, &options).unwrap();
     for ((m, p), t) in r
         .current_measured
         .iter()
@@ -212,10 +238,10 @@ fn the_bus_serves_the_modules_one_slot_apart() {
         assert!((p - PAPER_PERIOD).abs() < 2e-5, "joint {j}: {p}");
     }
     // Without jitter the offsets are exact: joint j at (6 k + j) slots.
-    let mut plant = IdealPlant::new(BusTiming::exact(PAPER_PERIOD), 0).unwrap();
+    let mut plant = ideal();
     let r = run(
         &mut plant,
-        &smooth,
+        &reference(smooth),
         paper_gains(),
         1.0,
         &RunOptions::default(),
@@ -238,7 +264,7 @@ fn gains_adapt_to_the_measured_period() {
         adapt_to_measured_period: true,
         ..Default::default()
     };
-    let r = run(&mut plant, &smooth, paper_gains(), 2.0, &options).unwrap();
+    let r = run(&mut plant, &reference(smooth), paper_gains(), 2.0, &options).unwrap();
     let measured = r.mean_period(0).unwrap();
     assert!((measured - 0.018).abs() < 1e-4);
     // Redesigned each cycle: at the end for the period measured up to the last full cycle.
@@ -250,27 +276,27 @@ fn gains_adapt_to_the_measured_period() {
 fn saturated_powercube_recovers_from_minus_90_deg_on_joint_2() {
     let robot = Robot::powercube6();
     let mut plant = PowerCubePlant::new(&robot, PowerCubeConfig::paper(&robot, 1)).unwrap();
-    let mut offset = [0.0; DOF];
+    let mut offset = vec![0.0; DOF];
     offset[1] = -FRAC_PI_2;
     let options = RunOptions {
         initial_offset: offset,
         saturation: Some(Saturation::from_robot(&robot)),
         ..Default::default()
     };
-    let r = run(&mut plant, &smooth, paper_gains(), 8.0, &options).unwrap();
+    let r = run(&mut plant, &reference(smooth), paper_gains(), 8.0, &options).unwrap();
     let (ep, _) = r.max_errors_after(5.0);
     assert!(ep[1] < 0.02, "{}", ep[1]);
     let u_max = r.joints[1].u.iter().fold(0.0f64, |m, u| m.max(u.abs()));
-    assert!(u_max <= robot.joints[1].actuator.max_acceleration + 1e-12);
+    assert!(u_max <= robot.joints[1].limits.acceleration + 1e-12);
 }
 
 #[test]
 fn rejects_bad_arguments() {
-    let mut plant = IdealPlant::new(BusTiming::exact(PAPER_PERIOD), 0).unwrap();
+    let mut plant = ideal();
     let o = RunOptions::default();
-    assert!(run(&mut plant, &smooth, paper_gains(), f64::NAN, &o).is_err());
+    assert!(run(&mut plant, &reference(smooth), paper_gains(), f64::NAN, &o).is_err());
     let bad = |_t: f64| ([f64::NAN; DOF], [0.0; DOF], [0.0; DOF]);
-    assert!(run(&mut plant, &bad, paper_gains(), 1.0, &o).is_err());
+    assert!(run(&mut plant, &reference(bad), paper_gains(), 1.0, &o).is_err());
     assert!(plant.measure(6).is_err());
 }
 
@@ -287,7 +313,14 @@ fn benchmark_a_10_s_run_on_the_powercube_plant() {
     for _ in 0..5 {
         let mut plant = PowerCubePlant::new(&robot, config.clone()).unwrap();
         let t0 = std::time::Instant::now();
-        let r = run(&mut plant, &smooth, paper_gains(), 10.0, &options).unwrap();
+        let r = run(
+            &mut plant,
+            &reference(smooth),
+            paper_gains(),
+            10.0,
+            &options,
+        )
+        .unwrap();
         best = best.min(t0.elapsed().as_secs_f64());
         assert_eq!(r.joints[0].t.len(), 610);
     }
@@ -302,14 +335,13 @@ fn benchmark_a_10_s_run_on_the_powercube_plant() {
 /// Joint positions of a 1.5 s run on the clean arm (exact readings) with `edit` applied to the
 /// configuration, one entry per reading.
 fn clean_run(edit: impl Fn(&mut PowerCubeConfig)) -> Vec<Vec<f64>> {
-    let reference = gentle;
     let robot = Robot::powercube6();
     let mut c = PowerCubeConfig::clean(&robot);
     edit(&mut c);
     let mut plant = PowerCubePlant::new(&robot, c).unwrap();
     let r = run(
         &mut plant,
-        &reference,
+        &reference(gentle),
         paper_gains(),
         3.0,
         &RunOptions::default(),
@@ -364,7 +396,10 @@ struct Spy {
 }
 
 impl Plant for Spy {
-    fn place(&mut self, q: &[f64; DOF]) -> crate::Result<()> {
+    fn dof(&self) -> usize {
+        self.inner.dof()
+    }
+    fn place(&mut self, q: &[f64]) -> crate::Result<()> {
         self.inner.place(q)
     }
     fn measure(&mut self, joint: usize) -> crate::Result<crate::plant::Measurement> {
@@ -404,7 +439,7 @@ fn the_smallest_acceleration_makes_a_short_stop_at_the_start() {
         };
         run(
             &mut spy,
-            &quintic,
+            &reference(quintic),
             paper_gains(),
             0.35,
             &RunOptions::default(),

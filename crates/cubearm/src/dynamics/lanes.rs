@@ -141,6 +141,18 @@ impl<S: Real> V3<S> {
         V3::new(self.y * d, self.z * a - self.x * d, -(self.y * a))
     }
 
+    /// `self x (a, 0, d)` with a lane-varying `d` (a prismatic joint's `d + q`).
+    #[inline(always)]
+    pub(crate) fn cross_ad_s(self, a: f64, d: S) -> Self {
+        V3::new(self.y * d, self.z * a - self.x * d, -(self.y * a))
+    }
+
+    /// `(a, 0, d) x self` with a lane-varying `d`.
+    #[inline(always)]
+    pub(crate) fn ad_cross_s(self, a: f64, d: S) -> Self {
+        V3::new(-(self.y * d), self.x * d - self.z * a, self.y * a)
+    }
+
     /// `(a, 0, d) x self`.
     #[inline(always)]
     pub(crate) fn ad_cross(self, a: f64, d: f64) -> Self {

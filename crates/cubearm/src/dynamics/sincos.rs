@@ -94,17 +94,6 @@ pub(crate) fn sin_cos4(x: [f64; 4]) -> ([f64; 4], [f64; 4]) {
     (sin, cos)
 }
 
-/// `(sin, cos)` of each joint angle (rad), two four-lane passes.
-#[inline(always)]
-pub(crate) fn sin_cos6(x: [f64; 6]) -> ([f64; 6], [f64; 6]) {
-    let (s0, c0) = sin_cos4([x[0], x[1], x[2], x[3]]);
-    let (s1, c1) = sin_cos4([x[4], x[5], 0.0, 0.0]);
-    (
-        [s0[0], s0[1], s0[2], s0[3], s1[0], s1[1]],
-        [c0[0], c0[1], c0[2], c0[3], c1[0], c1[1]],
-    )
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,23 +1,59 @@
-//! The geometric Jacobian in the base frame.
+//! The geometric Jacobian of the tool frame in world axes.
 
-use super::link_poses;
-use crate::model::{Robot, DOF};
-use nalgebra::Matrix6;
+use super::fk::chain_poses_into;
+use crate::model::{check_len, Frame, JointKind, Model, MAX_DOF};
+use nalgebra::{Matrix6xX, Vector3};
 
-/// Geometric Jacobian of the flange in the base frame at `q` (rad).
+/// Geometric Jacobian of the tool frame at `q` (rad or m) in world axes, into `out`: a 6 x dof
+/// matrix, **row-major** (`out[r * dof + c]`), as NumPy holds it. No allocation.
 ///
-/// Rows 0-2 map joint velocities (rad/s) to the linear velocity of the flange origin (m/s), rows
-/// 3-5 to the flange's angular velocity (rad/s), both in base-frame axes (Pinocchio's
-/// `LOCAL_WORLD_ALIGNED`, roboticstoolbox's `jacob0`).
-pub fn jacobian(robot: &Robot, q: &[f64; DOF]) -> Matrix6<f64> {
-    let poses = link_poses(robot, q);
-    let pe = poses[DOF - 1].p;
-    let mut j = Matrix6::zeros();
-    for (i, f) in poses.iter().enumerate() {
-        let z = f.r.column(2).into_owned();
-        let v = z.cross(&(pe - f.p));
-        j.fixed_view_mut::<3, 1>(0, i).copy_from(&v);
-        j.fixed_view_mut::<3, 1>(3, i).copy_from(&z);
+/// Rows 0-2 map joint velocities (rad/s or m/s) to the linear velocity of the tool frame's origin
+/// (m/s), rows 3-5 to its angular velocity (rad/s), both in world axes (Pinocchio's
+/// `LOCAL_WORLD_ALIGNED` of the tool frame, roboticstoolbox's `jacob0`). A revolute column is
+/// `(z_i x (p_tool - p_i), z_i)`, a prismatic one `(z_i, 0)`.
+///
+/// # Panics
+/// If `q` does not have the model's dof or `out` holds fewer than `6 * dof` numbers.
+pub fn jacobian_into(model: &Model, q: &[f64], out: &mut [f64]) {
+    let n = model.dof();
+    check_len("jacobian: q", n, q.len());
+    assert!(
+        out.len() >= 6 * n,
+        "jacobian: out must hold 6 x {n} numbers, got {}",
+        out.len()
+    );
+    let mut poses = [Frame::identity(); MAX_DOF];
+    chain_poses_into(model, q, &mut poses);
+    // the tool origin, in the base frame
+    let flange = poses[n - 1];
+    let pe = flange.r * model.tool.p + flange.p;
+    let world = model.base.r;
+    let rotate = !model.base.is_identity();
+    for (i, (f, j)) in poses.iter().zip(&model.joints).enumerate() {
+        let z: Vector3<f64> = f.r.column(2).into_owned();
+        let (mut v, mut w) = match j.kind {
+            JointKind::Revolute => (z.cross(&(pe - f.p)), z),
+            JointKind::Prismatic => (z, Vector3::zeros()),
+        };
+        if rotate {
+            v = world * v;
+            w = world * w;
+        }
+        for r in 0..3 {
+            out[r * n + i] = v[r];
+            out[(r + 3) * n + i] = w[r];
+        }
     }
-    j
+}
+
+/// Geometric Jacobian of the tool frame at `q` in world axes (see [`jacobian_into`], which
+/// does not allocate).
+///
+/// # Panics
+/// If `q` does not have the model's dof.
+pub fn jacobian(model: &Model, q: &[f64]) -> Matrix6xX<f64> {
+    let n = model.dof();
+    let mut buf = [0.0; 6 * MAX_DOF];
+    jacobian_into(model, q, &mut buf);
+    Matrix6xX::from_row_slice(&buf[..6 * n])
 }

@@ -1,194 +1,41 @@
 //! Reading a robot file: TOML, every key checked, paper units converted to SI.
+//!
+//! The format is described in `robots/powercube6.toml` and the README's "Robot files" section.
+//! Per joint: the MDH row and position limits at the joint's top level, `[joint.limits]`
+//! (velocity, acceleration, jerk, effort), the optional `[joint.motor]`, `[joint.link]`,
+//! `[joint.friction]` and `[[joint.box]]`. The older `[joint.actuator]` table (limits and motor
+//! in one) is still read.
 
-use super::{Actuator, Friction, Inertial, Joint, MdhRow, Obb, Robot, DOF};
+use super::toml_section::{Section, Units};
+use super::{
+    rpy_to_matrix, Frame, Friction, Inertial, Joint, JointKind, JointLimits, MdhRow, Model, Motor,
+    Obb,
+};
 use crate::error::{Error, Result};
-use crate::kinematics::rpy_to_matrix;
 use nalgebra::{Matrix3, Vector3};
 use toml::{Table, Value};
 
 const DEG: f64 = std::f64::consts::PI / 180.0;
-const ANGLE: &[(&str, f64)] = &[("", 1.0), ("_deg", DEG)];
-const LENGTH: &[(&str, f64)] = &[("", 1.0), ("_cm", 0.01), ("_mm", 0.001)];
-const VELOCITY: &[(&str, f64)] = &[("", 1.0), ("_deg_s", DEG)];
-const ACCELERATION: &[(&str, f64)] = &[("", 1.0), ("_deg_s2", DEG)];
-const JERK: &[(&str, f64)] = &[("", 1.0), ("_deg_s3", DEG)];
-const INERTIA: &[(&str, f64)] = &[("", 1.0), ("_cm2kg", 1e-4)];
-const PLAIN: &[(&str, f64)] = &[("", 1.0)];
+const ANGLE: Units = &[("", 1.0), ("_deg", DEG)];
+const LENGTH: Units = &[("", 1.0), ("_cm", 0.01), ("_mm", 0.001)];
+const INERTIA: Units = &[("", 1.0), ("_cm2kg", 1e-4)];
+const PLAIN: Units = &[("", 1.0)];
 
-/// One table of the file being read: keys are removed as they are read, so that whatever is
-/// left at the end is unknown.
-struct Section<'o> {
-    origin: &'o str,
-    path: String,
-    table: Table,
-}
-
-impl<'o> Section<'o> {
-    fn err(&self, key: &str, message: impl Into<String>) -> Error {
-        let key = if self.path.is_empty() {
-            key.to_string()
-        } else if key.is_empty() {
-            self.path.clone()
-        } else if self.path.ends_with(')') {
-            // a joint's own keys read "joint 4 (joint4) d", its tables' "joint 4 (joint4) link.mass"
-            format!("{} {key}", self.path)
-        } else {
-            format!("{}.{key}", self.path)
-        };
-        Error::Model {
-            origin: self.origin.to_string(),
-            key,
-            message: message.into(),
-        }
-    }
-
-    fn number_value(&self, key: &str, v: &Value) -> Result<f64> {
-        let x = match v {
-            Value::Float(f) => *f,
-            Value::Integer(i) => *i as f64,
-            other => {
-                return Err(self.err(key, format!("expected a number, got {}", other.type_str())))
-            }
-        };
-        if !x.is_finite() {
-            return Err(self.err(key, format!("must be finite, got {x}")));
-        }
-        Ok(x)
-    }
-
-    /// The key among `base + suffix` for the given units; converted to SI.
-    fn pick(&mut self, base: &str, units: &[(&str, f64)]) -> Result<Option<(String, Value, f64)>> {
-        let present: Vec<(String, f64)> = units
-            .iter()
-            .map(|(s, f)| (format!("{base}{s}"), *f))
-            .filter(|(k, _)| self.table.contains_key(k))
-            .collect();
-        match present.len() {
-            0 => Ok(None),
-            1 => {
-                let (k, f) = present.into_iter().next().expect("one key");
-                let v = self.table.remove(&k).expect("present");
-                Ok(Some((k, v, f)))
-            }
-            _ => {
-                let names: Vec<&str> = present.iter().map(|(k, _)| k.as_str()).collect();
-                Err(self.err(base, format!("give one of {names:?}, not several")))
-            }
-        }
-    }
-
-    fn missing(&self, base: &str, units: &[(&str, f64)]) -> Error {
-        let names: Vec<String> = units.iter().map(|(s, _)| format!("{base}{s}")).collect();
-        if names.len() == 1 {
-            self.err(base, "missing")
-        } else {
-            self.err(base, format!("missing (give one of {names:?})"))
-        }
-    }
-
-    fn opt_quantity(&mut self, base: &str, units: &[(&str, f64)]) -> Result<Option<f64>> {
-        match self.pick(base, units)? {
-            None => Ok(None),
-            Some((k, v, f)) => Ok(Some(self.number_value(&k, &v)? * f)),
-        }
-    }
-
-    fn quantity(&mut self, base: &str, units: &[(&str, f64)]) -> Result<f64> {
-        self.opt_quantity(base, units)?
-            .ok_or_else(|| self.missing(base, units))
-    }
-
-    fn opt_vec3(&mut self, base: &str, units: &[(&str, f64)]) -> Result<Option<Vector3<f64>>> {
-        let Some((k, v, f)) = self.pick(base, units)? else {
-            return Ok(None);
-        };
-        let arr = match &v {
-            Value::Array(a) if a.len() == 3 => a,
-            Value::Array(a) => {
-                return Err(self.err(&k, format!("expected 3 numbers, got {}", a.len())))
-            }
-            other => {
-                return Err(self.err(&k, format!("expected 3 numbers, got {}", other.type_str())))
-            }
-        };
-        let mut out = Vector3::zeros();
-        for (i, x) in arr.iter().enumerate() {
-            out[i] = self.number_value(&format!("{k}[{i}]"), x)? * f;
-        }
-        Ok(Some(out))
-    }
-
-    fn vec3(&mut self, base: &str, units: &[(&str, f64)]) -> Result<Vector3<f64>> {
-        self.opt_vec3(base, units)?
-            .ok_or_else(|| self.missing(base, units))
-    }
-
-    fn opt_string(&mut self, key: &str) -> Result<Option<String>> {
-        match self.table.remove(key) {
-            None => Ok(None),
-            Some(Value::String(s)) => Ok(Some(s)),
-            Some(other) => {
-                Err(self.err(key, format!("expected a string, got {}", other.type_str())))
-            }
-        }
-    }
-
-    fn string(&mut self, key: &str) -> Result<String> {
-        self.opt_string(key)?
-            .ok_or_else(|| self.err(key, "missing"))
-    }
-
-    fn sub(&mut self, key: &str, path: String) -> Result<Option<Section<'o>>> {
-        match self.table.remove(key) {
-            None => Ok(None),
-            Some(Value::Table(t)) => Ok(Some(Section {
-                origin: self.origin,
-                path,
-                table: t,
-            })),
-            Some(other) => {
-                Err(self.err(key, format!("expected a table, got {}", other.type_str())))
-            }
-        }
-    }
-
-    fn tables(&mut self, key: &str, path: impl Fn(usize) -> String) -> Result<Vec<Section<'o>>> {
-        match self.table.remove(key) {
-            None => Ok(Vec::new()),
-            Some(Value::Array(items)) => items
-                .into_iter()
-                .enumerate()
-                .map(|(i, v)| match v {
-                    Value::Table(t) => Ok(Section {
-                        origin: self.origin,
-                        path: path(i),
-                        table: t,
-                    }),
-                    other => Err(self.err(
-                        key,
-                        format!("item {} must be a table, got {}", i + 1, other.type_str()),
-                    )),
-                })
-                .collect(),
-            Some(other) => Err(self.err(
-                key,
-                format!(
-                    "expected an array of tables ([[{key}]]), got {}",
-                    other.type_str()
-                ),
-            )),
-        }
-    }
-
-    /// Fails on any key that was not read.
-    fn finish(self, known: &[&str]) -> Result<()> {
-        if let Some(k) = self.table.keys().next() {
-            return Err(self.err(
-                k,
-                format!("unknown key; known keys here: {}", known.join(", ")),
-            ));
-        }
-        Ok(())
+/// Units of a joint variable and its derivatives: position, velocity, acceleration, jerk.
+fn joint_units(kind: JointKind) -> [Units; 4] {
+    match kind {
+        JointKind::Revolute => [
+            ANGLE,
+            &[("", 1.0), ("_deg_s", DEG)],
+            &[("", 1.0), ("_deg_s2", DEG)],
+            &[("", 1.0), ("_deg_s3", DEG)],
+        ],
+        JointKind::Prismatic => [
+            &[("", 1.0), ("_mm", 1e-3)],
+            &[("", 1.0), ("_mm_s", 1e-3)],
+            &[("", 1.0), ("_mm_s2", 1e-3)],
+            &[("", 1.0), ("_mm_s3", 1e-3)],
+        ],
     }
 }
 
@@ -236,45 +83,139 @@ fn obb(mut s: Section) -> Result<Obb> {
     })
 }
 
+/// A `[base]` or `[tool]` table: `xyz` (m, or `_cm`, `_mm`) and `rpy` (rad, or `_deg`, URDF's
+/// roll-pitch-yaw), both optional (zero).
+fn frame(mut s: Section) -> Result<Frame> {
+    let p = s.opt_vec3("xyz", LENGTH)?.unwrap_or_else(Vector3::zeros);
+    let rpy = s.opt_vec3("rpy", ANGLE)?.unwrap_or_else(Vector3::zeros);
+    s.finish(&["xyz(_cm|_mm)", "rpy(_deg)"])?;
+    Ok(Frame {
+        r: rpy_to_matrix(rpy.x, rpy.y, rpy.z),
+        p,
+    })
+}
+
+/// `[joint.limits]`, or the limit keys of the older `[joint.actuator]` (same names).
+fn limits(s: &mut Section, kind: JointKind, q: (f64, f64)) -> Result<JointLimits> {
+    let [_, vel, acc, jerk] = joint_units(kind);
+    let effort = match kind {
+        JointKind::Revolute => "max_torque",
+        JointKind::Prismatic => "max_force",
+    };
+    Ok(JointLimits {
+        q_min: q.0,
+        q_max: q.1,
+        velocity: s.quantity("max_velocity", vel)?,
+        acceleration: s.quantity("max_acceleration", acc)?,
+        jerk: s.quantity("max_jerk", jerk)?,
+        effort: s.quantity(effort, PLAIN)?,
+    })
+}
+
+/// `[joint.motor]`, or the motor keys of the older `[joint.actuator]` (same names).
+fn motor(s: &mut Section) -> Result<Motor> {
+    Ok(Motor {
+        module: s.string("module")?,
+        max_current: s.quantity("max_current", PLAIN)?,
+        gear_ratio: s.quantity("gear_ratio", PLAIN)?,
+        igap: s.quantity("igap", PLAIN)?,
+        kb: s.quantity("kb", PLAIN)?,
+        km: s.quantity("km", PLAIN)?,
+    })
+}
+
+const MOTOR_KEYS: [&str; 6] = ["module", "max_current", "gear_ratio", "igap", "kb", "km"];
+
+fn limit_keys(kind: JointKind) -> [&'static str; 4] {
+    match kind {
+        JointKind::Revolute => [
+            "max_velocity(_deg_s)",
+            "max_acceleration(_deg_s2)",
+            "max_jerk(_deg_s3)",
+            "max_torque",
+        ],
+        JointKind::Prismatic => [
+            "max_velocity(_mm_s)",
+            "max_acceleration(_mm_s2)",
+            "max_jerk(_mm_s3)",
+            "max_force",
+        ],
+    }
+}
+
+/// The joint's `type`: revolute (default), prismatic, or continuous (revolute without position
+/// limits).
+fn joint_type(s: &mut Section) -> Result<(JointKind, bool)> {
+    match s.opt_string("type")?.as_deref() {
+        None | Some("revolute") => Ok((JointKind::Revolute, false)),
+        Some("prismatic") => Ok((JointKind::Prismatic, false)),
+        Some("continuous") => Ok((JointKind::Revolute, true)),
+        Some(other) => Err(s.err(
+            "type",
+            format!("expected \"revolute\", \"prismatic\" or \"continuous\", got {other:?}"),
+        )),
+    }
+}
+
 fn joint(mut s: Section, index: usize) -> Result<Joint> {
     let name = s
         .opt_string("name")?
         .unwrap_or_else(|| format!("joint{}", index + 1));
     s.path = format!("joint {} ({name})", index + 1);
+    let (kind, continuous) = joint_type(&mut s)?;
     let alpha = s.quantity("alpha", ANGLE)?;
     let a = s.quantity("a", LENGTH)?;
     let d = s.quantity("d", LENGTH)?;
     let theta_offset = s.opt_quantity("theta_offset", ANGLE)?.unwrap_or(0.0);
-    let q_min = s.quantity("q_min", ANGLE)?;
-    let q_max = s.quantity("q_max", ANGLE)?;
-    let path = s.path.clone();
-    let mut act = s
-        .sub("actuator", format!("{path} actuator"))?
-        .ok_or_else(|| s.err("actuator", "missing table [joint.actuator]"))?;
-    let actuator = Actuator {
-        module: act.string("module")?,
-        max_velocity: act.quantity("max_velocity", VELOCITY)?,
-        max_acceleration: act.quantity("max_acceleration", ACCELERATION)?,
-        max_jerk: act.quantity("max_jerk", JERK)?,
-        max_current: act.quantity("max_current", PLAIN)?,
-        max_torque: act.quantity("max_torque", PLAIN)?,
-        gear_ratio: act.quantity("gear_ratio", PLAIN)?,
-        igap: act.quantity("igap", PLAIN)?,
-        kb: act.quantity("kb", PLAIN)?,
-        km: act.quantity("km", PLAIN)?,
+    let [position, ..] = joint_units(kind);
+    let q = if continuous {
+        for k in ["q_min", "q_max"] {
+            if s.has(k, position) {
+                return Err(s.err(k, "a continuous joint has no position limits: remove it"));
+            }
+        }
+        (f64::NEG_INFINITY, f64::INFINITY)
+    } else {
+        (
+            s.quantity("q_min", position)?,
+            s.quantity("q_max", position)?,
+        )
     };
-    act.finish(&[
-        "module",
-        "max_velocity(_deg_s)",
-        "max_acceleration(_deg_s2)",
-        "max_jerk(_deg_s3)",
-        "max_current",
-        "max_torque",
-        "gear_ratio",
-        "igap",
-        "kb",
-        "km",
-    ])?;
+    let path = s.path.clone();
+    let lim_keys = limit_keys(kind);
+    let (limits, motor) = match s.sub("actuator", format!("{path} actuator"))? {
+        Some(mut act) => {
+            for k in ["limits", "motor"] {
+                if s.table.contains_key(k) {
+                    return Err(s.err(
+                        k,
+                        "give [joint.limits] and [joint.motor], or the older [joint.actuator], not both",
+                    ));
+                }
+            }
+            let l = limits(&mut act, kind, q)?;
+            let m = motor(&mut act)?;
+            let known: Vec<&str> = MOTOR_KEYS.iter().chain(&lim_keys).copied().collect();
+            act.finish(&known)?;
+            (l, Some(m))
+        }
+        None => {
+            let mut ls = s
+                .sub("limits", format!("{path} limits"))?
+                .ok_or_else(|| s.err("limits", "missing table [joint.limits]"))?;
+            let l = limits(&mut ls, kind, q)?;
+            ls.finish(&lim_keys)?;
+            let m = match s.sub("motor", format!("{path} motor"))? {
+                None => None,
+                Some(mut ms) => {
+                    let m = motor(&mut ms)?;
+                    ms.finish(&MOTOR_KEYS)?;
+                    Some(m)
+                }
+            };
+            (l, m)
+        }
+    };
     let mut link_s = s
         .sub("link", format!("{path} link"))?
         .ok_or_else(|| s.err("link", "missing table [joint.link]"))?;
@@ -296,47 +237,55 @@ fn joint(mut s: Section, index: usize) -> Result<Joint> {
         .into_iter()
         .map(obb)
         .collect::<Result<Vec<_>>>()?;
+    let q_keys = match kind {
+        JointKind::Revolute => ["q_min(_deg)", "q_max(_deg)"],
+        JointKind::Prismatic => ["q_min(_mm)", "q_max(_mm)"],
+    };
     s.finish(&[
         "name",
+        "type",
         "alpha(_deg)",
         "a(_cm|_mm)",
         "d(_cm|_mm)",
         "theta_offset(_deg)",
-        "q_min(_deg)",
-        "q_max(_deg)",
-        "actuator",
+        q_keys[0],
+        q_keys[1],
+        "limits",
+        "motor",
         "link",
         "friction",
         "box",
     ])?;
     Ok(Joint {
         name,
+        kind,
         mdh: MdhRow::new(alpha, a, d, theta_offset),
-        q_min,
-        q_max,
-        actuator,
+        limits,
+        motor,
         link,
         friction,
         boxes,
     })
 }
 
-impl Robot {
-    /// Reads a robot from the text of a robot file.
+impl Model {
+    /// Reads a model from the text of a robot file and validates it ([`Model::validate`]).
     ///
     /// # Arguments
     /// * `text` - the TOML text (see `robots/powercube6.toml` for the format).
     /// * `origin` - a name for error messages, usually the file name.
     ///
     /// # Errors
-    /// [`Error::Model`] naming the origin, the key and the joint.
+    /// [`Error::Model`] naming the origin, the key and the joint: syntax, unknown, missing or
+    /// doubled keys, wrong types, non-finite numbers, and everything [`Model::validate`]
+    /// refuses.
     ///
     /// # Example
     /// ```
-    /// let r = cubearm::Robot::from_toml(cubearm::model::builtin_toml("powercube6").unwrap(), "pc6").unwrap();
-    /// assert_eq!(r.joints[2].mdh.a, 0.29);
+    /// let m = cubearm::Model::from_toml(cubearm::model::builtin_toml("powercube6").unwrap(), "pc6").unwrap();
+    /// assert_eq!(m.joints[2].mdh.a, 0.29);
     /// ```
-    pub fn from_toml(text: &str, origin: &str) -> Result<Robot> {
+    pub fn from_toml(text: &str, origin: &str) -> Result<Model> {
         let table: Table = text.parse().map_err(|e: toml::de::Error| Error::Model {
             origin: origin.to_string(),
             key: "(syntax)".into(),
@@ -354,13 +303,17 @@ impl Robot {
         let description = head.opt_string("description")?.unwrap_or_default();
         let gravity = head
             .opt_vec3("gravity", PLAIN)?
-            .unwrap_or_else(|| Vector3::new(0.0, 0.0, -9.81));
+            .unwrap_or_else(|| Vector3::from(super::STANDARD_GRAVITY));
         head.finish(&["name", "description", "gravity"])?;
         let sections = top.tables("joint", |i| format!("joint {}", i + 1))?;
-        if sections.len() != DOF {
+        if !(1..=super::MAX_DOF).contains(&sections.len()) {
             return Err(top.err(
                 "joint",
-                format!("expected {DOF} [[joint]] tables, got {}", sections.len()),
+                format!(
+                    "expected 1 to {} [[joint]] tables, got {}",
+                    super::MAX_DOF,
+                    sections.len()
+                ),
             ));
         }
         let joints: Vec<Joint> = sections
@@ -376,32 +329,31 @@ impl Robot {
                 Some(b)
             }
         };
+        let base = match top.sub("base", "base".into())? {
+            None => Frame::identity(),
+            Some(s) => frame(s)?,
+        };
+        let tool = match top.sub("tool", "tool".into())? {
+            None => Frame::identity(),
+            Some(s) => frame(s)?,
+        };
         let base_boxes = top
             .tables("base_box", |i| format!("base_box {}", i + 1))?
             .into_iter()
             .map(obb)
             .collect::<Result<Vec<_>>>()?;
-        top.finish(&["robot", "joint", "payload", "base_box"])?;
-        let joints: [Joint; DOF] = joints.try_into().expect("checked count");
-        Robot::new(
+        top.finish(&["robot", "joint", "base", "tool", "payload", "base_box"])?;
+        let model = Model {
             name,
             description,
             joints,
+            base,
+            tool,
             gravity,
             payload,
             base_boxes,
-            origin,
-        )
-    }
-
-    /// Reads a robot file from disk; errors name the file.
-    pub fn from_file(path: &std::path::Path) -> Result<Robot> {
-        let origin = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| Error::Model {
-            origin: origin.clone(),
-            key: "(file)".into(),
-            message: e.to_string(),
-        })?;
-        Robot::from_toml(&text, &origin)
+        };
+        model.validate(origin)?;
+        Ok(model)
     }
 }

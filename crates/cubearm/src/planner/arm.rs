@@ -1,43 +1,37 @@
 //! The arm's rigid-body dynamics as the planner's inverse dynamics.
 
 use super::{InverseDynamics, TorquePartials};
-use crate::dynamics::{mass_matrix, rnea, rnea_vjp};
-use crate::model::{Robot, DOF};
-
-fn arr(x: &[f64]) -> [f64; DOF] {
-    let mut a = [0.0; DOF];
-    a.copy_from_slice(x);
-    a
-}
+use crate::dynamics::{mass_matrix_into, rnea, rnea_vjp};
+use crate::model::MAX_DOF;
+use crate::Robot;
 
 impl InverseDynamics for Robot {
     fn joints(&self) -> usize {
-        DOF
+        self.dof()
     }
 
     fn rnea(&self, q: &[f64], qd: &[f64], qdd: &[f64], tau: &mut [f64]) {
-        tau.copy_from_slice(&rnea(self, &arr(q), &arr(qd), &arr(qdd)));
+        tau.copy_from_slice(&rnea(self, q, qd, qdd));
     }
 
     /// `d tau / d qdd` is the mass matrix (CRBA), exactly; `d tau / d qd` by central differences,
     /// exact up to rounding because tau is quadratic in qd (without Coulomb friction, whose
     /// sign step has no derivative); `d tau / d q` by central differences (truncation ~1e-11
-    /// relative). 25 RNEA calls and one CRBA instead of 37 RNEA calls.
+    /// relative). 4 n + 1 RNEA calls and one CRBA instead of 6 n + 1 RNEA calls.
     fn rnea_partials(&self, q: &[f64], qd: &[f64], qdd: &[f64], out: &mut TorquePartials) {
-        let (q0, qd0, qdd0) = (arr(q), arr(qd), arr(qdd));
-        out.tau.copy_from_slice(&rnea(self, &q0, &qd0, &qdd0));
-        let m = mass_matrix(self, &q0);
-        for r in 0..DOF {
-            for c in 0..DOF {
-                out.d_qdd[r * DOF + c] = m[(r, c)];
-            }
-        }
+        let n = self.dof();
+        out.tau.copy_from_slice(&rnea(self, q, qd, qdd));
+        let mut m = [0.0; MAX_DOF * MAX_DOF];
+        mass_matrix_into(self, q, &mut m);
+        out.d_qdd.copy_from_slice(&m[..n * n]);
         let step = f64::EPSILON.cbrt();
         for which in 0..2 {
-            for c in 0..DOF {
-                let (mut qp, mut qdp) = (q0, qd0);
-                let (mut qm, mut qdm) = (q0, qd0);
-                let base = if which == 0 { q0[c] } else { qd0[c] };
+            for c in 0..n {
+                let (mut qp, mut qdp) = ([0.0; MAX_DOF], [0.0; MAX_DOF]);
+                qp[..n].copy_from_slice(q);
+                qdp[..n].copy_from_slice(qd);
+                let (mut qm, mut qdm) = (qp, qdp);
+                let base = if which == 0 { q[c] } else { qd[c] };
                 let e = step * base.abs().max(1.0);
                 if which == 0 {
                     qp[c] += e;
@@ -46,15 +40,15 @@ impl InverseDynamics for Robot {
                     qdp[c] += e;
                     qdm[c] -= e;
                 }
-                let tp = rnea(self, &qp, &qdp, &qdd0);
-                let tm = rnea(self, &qm, &qdm, &qdd0);
+                let tp = rnea(self, &qp[..n], &qdp[..n], qdd);
+                let tm = rnea(self, &qm[..n], &qdm[..n], qdd);
                 let d = if which == 0 {
                     &mut out.d_q
                 } else {
                     &mut out.d_qd
                 };
-                for r in 0..DOF {
-                    d[r * DOF + c] = (tp[r] - tm[r]) / (2.0 * e);
+                for r in 0..n {
+                    d[r * n + c] = (tp[r] - tm[r]) / (2.0 * e);
                 }
             }
         }
@@ -70,7 +64,7 @@ impl InverseDynamics for Robot {
         _scratch: &mut TorquePartials,
         beta: &mut [[f64; 3]],
     ) {
-        let g = rnea_vjp(self, &arr(q), &arr(qd), &arr(qdd), &arr(c), true, true);
+        let g = rnea_vjp(self, q, qd, qdd, c, true, true);
         for (k, b) in beta.iter_mut().enumerate() {
             *b = [g.d_q[k], g.d_qd[k], g.d_qdd[k]];
         }

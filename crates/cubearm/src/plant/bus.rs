@@ -3,7 +3,6 @@
 
 use super::rng::SplitMix64;
 use crate::error::{Error, Result};
-use crate::model::DOF;
 
 /// Paper IV: "the time between two forthcoming extended ramp motion command to the same motor
 /// was approximately 16.4 ms" with six modules on the bus, s.
@@ -21,7 +20,8 @@ pub struct BusTiming {
 }
 
 impl BusTiming {
-    /// The paper's bus: six modules in [`PAPER_PERIOD`], so a slot of 2.73 ms.
+    /// The paper's bus: six modules in [`PAPER_PERIOD`], so a slot of 2.73 ms (an arm of `n`
+    /// modules on this bus has a cycle of `n` such slots).
     ///
     /// Jitter 0.1 ms: chosen, a few per cent of a slot, because the paper reports only the mean
     /// period and time-stamps every sample to absorb the spread.
@@ -29,7 +29,7 @@ impl BusTiming {
     /// motion starts with the third, so the command lands about two round trips after the module
     /// reported its position.
     pub fn paper() -> Self {
-        let slot = PAPER_PERIOD / DOF as f64;
+        let slot = PAPER_PERIOD / 6.0;
         BusTiming {
             slot,
             jitter: 1e-4,
@@ -37,19 +37,19 @@ impl BusTiming {
         }
     }
 
-    /// Exactly `period / 6` per slot (s), no jitter, commands effective at once: the timing under
-    /// which the discrete design is exact.
-    pub fn exact(period: f64) -> Self {
+    /// Exactly `period / modules` per slot (s), no jitter, commands effective at once: the
+    /// timing under which the discrete design is exact for a cycle of `modules` readings.
+    pub fn exact(period: f64, modules: usize) -> Self {
         BusTiming {
-            slot: period / DOF as f64,
+            slot: period / modules as f64,
             jitter: 0.0,
             latency: 0.0,
         }
     }
 
-    /// Nominal cycle period, six slots, s.
-    pub fn period(&self) -> f64 {
-        self.slot * DOF as f64
+    /// Nominal cycle period of `modules` slots, s.
+    pub fn period(&self, modules: usize) -> f64 {
+        self.slot * modules as f64
     }
 
     /// # Errors
@@ -143,12 +143,12 @@ mod tests {
     fn the_papers_slots_are_a_sixth_of_16_4_ms() {
         let b = BusTiming::paper();
         assert!((b.slot - 0.0164 / 6.0).abs() < 1e-15);
-        assert!((b.period() - 0.0164).abs() < 1e-15);
+        assert!((b.period(6) - 0.0164).abs() < 1e-15);
     }
 
     #[test]
     fn exact_timing_gives_exact_offsets() {
-        let mut c = BusClock::new(BusTiming::exact(0.0164), 1).unwrap();
+        let mut c = BusClock::new(BusTiming::exact(0.0164, 6), 1).unwrap();
         for k in 0..600 {
             assert_eq!(c.next_slot(), k as f64 * (0.0164 / 6.0));
         }

@@ -1,37 +1,39 @@
 //! The plant the controller was designed for: every joint a double integrator whose acceleration
 //! is the last command, held (zero-order hold), integrated exactly.
 
-use super::{check_finite, check_joint, BusClock, BusTiming, Measurement, Plant};
-use crate::error::Result;
-use crate::model::DOF;
+use super::{check_finite, check_joint, check_place, BusClock, BusTiming, Measurement, Plant};
+use crate::error::{Error, Result};
 
-/// Six independent exact double integrators on a bus (see the [module docs](super)).
+/// Independent exact double integrators on a bus, one per joint (see the [module docs](super)).
 #[derive(Debug, Clone)]
 pub struct IdealPlant {
     bus: BusClock,
     /// Per joint: position (rad), velocity (rad/s) at time `t` (s), and the held acceleration.
-    q: [f64; DOF],
-    qd: [f64; DOF],
-    t: [f64; DOF],
-    u: [f64; DOF],
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    t: Vec<f64>,
+    u: Vec<f64>,
     /// Per joint: commands not yet in effect, (time s, acceleration rad/s^2), in time order.
-    pending: [Vec<(f64, f64)>; DOF],
+    pending: Vec<Vec<(f64, f64)>>,
 }
 
 impl IdealPlant {
-    /// At rest at zero on the bus `timing` (use [`BusTiming::exact`] for the designed poles);
-    /// `seed` fixes the jitter, if any.
+    /// `dof` joints at rest at zero on the bus `timing` (use [`BusTiming::exact`] for the
+    /// designed poles); `seed` fixes the jitter, if any.
     ///
     /// # Errors
-    /// As [`BusTiming::check`].
-    pub fn new(timing: BusTiming, seed: u64) -> Result<Self> {
+    /// As [`BusTiming::check`]; [`Error::Input`] for `dof == 0`.
+    pub fn new(dof: usize, timing: BusTiming, seed: u64) -> Result<Self> {
+        if dof == 0 {
+            return Err(Error::Input("a plant needs at least one joint".into()));
+        }
         Ok(IdealPlant {
             bus: BusClock::new(timing, seed)?,
-            q: [0.0; DOF],
-            qd: [0.0; DOF],
-            t: [0.0; DOF],
-            u: [0.0; DOF],
-            pending: Default::default(),
+            q: vec![0.0; dof],
+            qd: vec![0.0; dof],
+            t: vec![0.0; dof],
+            u: vec![0.0; dof],
+            pending: vec![Vec::new(); dof],
         })
     }
 
@@ -54,19 +56,23 @@ impl IdealPlant {
 }
 
 impl Plant for IdealPlant {
-    fn place(&mut self, q: &[f64; DOF]) -> Result<()> {
-        check_finite("q", q)?;
-        self.q = *q;
-        self.qd = [0.0; DOF];
-        self.t = [0.0; DOF];
-        self.u = [0.0; DOF];
-        self.pending = Default::default();
+    fn dof(&self) -> usize {
+        self.q.len()
+    }
+
+    fn place(&mut self, q: &[f64]) -> Result<()> {
+        check_place(q, self.dof())?;
+        self.q.copy_from_slice(q);
+        for v in [&mut self.qd, &mut self.t, &mut self.u] {
+            v.fill(0.0);
+        }
+        self.pending.iter_mut().for_each(Vec::clear);
         self.bus.restart();
         Ok(())
     }
 
     fn measure(&mut self, joint: usize) -> Result<Measurement> {
-        check_joint(joint)?;
+        check_joint(joint, self.dof())?;
         let t = self.bus.next_slot();
         self.advance(joint, t);
         Ok(Measurement {
@@ -77,7 +83,7 @@ impl Plant for IdealPlant {
     }
 
     fn command(&mut self, joint: usize, u: f64) -> Result<()> {
-        check_joint(joint)?;
+        check_joint(joint, self.dof())?;
         check_finite("u", &[u])?;
         let t = self.bus.last() + self.bus.timing().latency;
         self.pending[joint].push((t, u));
@@ -90,11 +96,13 @@ mod tests {
     use super::*;
     use approx::assert_abs_diff_eq;
 
+    const DOF: usize = 6;
+
     #[test]
     fn is_the_zoh_double_integrator() {
         // One joint commanded u_k at t_k = k T: q_{k+1} = q_k + T qd_k + T^2/2 u_k, qd_{k+1} = qd_k + T u_k.
         let t = 0.0164;
-        let mut p = IdealPlant::new(BusTiming::exact(t), 0).unwrap();
+        let mut p = IdealPlant::new(DOF, BusTiming::exact(t, DOF), 0).unwrap();
         p.place(&[0.1; DOF]).unwrap();
         let (mut q, mut qd) = (0.1, 0.0);
         for k in 0..200 {
@@ -115,9 +123,9 @@ mod tests {
 
     #[test]
     fn a_late_command_takes_effect_after_the_latency() {
-        let mut timing = BusTiming::exact(0.006);
+        let mut timing = BusTiming::exact(0.006, DOF);
         timing.latency = 0.0005;
-        let mut p = IdealPlant::new(timing, 0).unwrap();
+        let mut p = IdealPlant::new(DOF, timing, 0).unwrap();
         p.place(&[0.0; DOF]).unwrap();
         p.measure(0).unwrap();
         p.command(0, 2.0).unwrap();

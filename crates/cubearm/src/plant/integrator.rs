@@ -2,10 +2,10 @@
 //! `M(q) qdd = tau - C(q, qd) qd - F(qd) - G(q)` with the servo torques
 //! `tau_j = clamp(c_j - kp_j q_j - kd_j qd_j, +-limit_j)`.
 
-use super::cholesky::Cholesky6;
-use crate::dynamics::{forward_dynamics, mass_matrix, nonlinear_effects};
+use crate::dynamics::{forward_dynamics, mass_matrix_into, nonlinear_effects, Cholesky};
 use crate::error::{Error, Result};
-use crate::model::{Robot, DOF};
+use crate::model::MAX_DOF;
+use crate::Robot;
 
 /// How one step is integrated.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -22,27 +22,42 @@ pub enum Integrator {
     Rk4,
 }
 
-/// The six servos over one step: `tau_j = clamp(c_j - kp_j q_j - kd_j qd_j, +-limit_j)`, with `c`
-/// (N m) held over the step.
+/// The servos over one step: `tau_j = clamp(c_j - kp_j q_j - kd_j qd_j, +-limit_j)`, with `c`
+/// (N m) held over the step; the first `n` entries are the joints.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct ServoLaw {
+    /// Number of joints.
+    pub(crate) n: usize,
     /// State-independent part, N m.
-    pub(crate) c: [f64; DOF],
+    pub(crate) c: [f64; MAX_DOF],
     /// Position gains, N m / rad.
-    pub(crate) kp: [f64; DOF],
+    pub(crate) kp: [f64; MAX_DOF],
     /// Velocity gains, N m s / rad.
-    pub(crate) kd: [f64; DOF],
+    pub(crate) kd: [f64; MAX_DOF],
     /// Torque limits, N m.
-    pub(crate) limit: [f64; DOF],
+    pub(crate) limit: [f64; MAX_DOF],
 }
 
 impl ServoLaw {
+    /// A law for `n` joints with every entry zero.
+    pub(crate) fn zero(n: usize) -> Self {
+        ServoLaw {
+            n,
+            c: [0.0; MAX_DOF],
+            kp: [0.0; MAX_DOF],
+            kd: [0.0; MAX_DOF],
+            limit: [0.0; MAX_DOF],
+        }
+    }
+
     /// Torques (N m) at `q` (rad), `qd` (rad/s).
-    fn torque(&self, q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; DOF] {
-        std::array::from_fn(|j| {
-            (self.c[j] - self.kp[j] * q[j] - self.kd[j] * qd[j])
-                .clamp(-self.limit[j], self.limit[j])
-        })
+    fn torque(&self, q: &[f64], qd: &[f64]) -> [f64; MAX_DOF] {
+        let mut t = [0.0; MAX_DOF];
+        for j in 0..self.n {
+            t[j] = (self.c[j] - self.kp[j] * q[j] - self.kd[j] * qd[j])
+                .clamp(-self.limit[j], self.limit[j]);
+        }
+        t
     }
 }
 
@@ -51,10 +66,12 @@ impl ServoLaw {
 /// for the rest).
 #[derive(Debug, Clone)]
 pub(crate) struct ArmDynamics {
-    m: [[f64; DOF]; DOF],
-    bias: [f64; DOF],
+    n: usize,
+    /// `M`, row-major `n x n`.
+    m: [f64; MAX_DOF * MAX_DOF],
+    bias: [f64; MAX_DOF],
     /// Factor with every servo unsaturated.
-    free: Cholesky6,
+    free: Cholesky,
 }
 
 impl ArmDynamics {
@@ -65,36 +82,36 @@ impl ArmDynamics {
     /// [`Error::Dynamics`] when the mass matrix is not positive definite.
     pub(crate) fn at(
         robot: &Robot,
-        q: &[f64; DOF],
-        qd: &[f64; DOF],
+        q: &[f64],
+        qd: &[f64],
         h: f64,
-        kp: &[f64; DOF],
-        kd: &[f64; DOF],
+        kp: &[f64],
+        kd: &[f64],
     ) -> Result<Self> {
-        let mm = mass_matrix(robot, q);
-        let m: [[f64; DOF]; DOF] = std::array::from_fn(|i| std::array::from_fn(|k| mm[(i, k)]));
-        let free = factor(&m, h, kp, kd, &[true; DOF])?;
-        Ok(ArmDynamics {
-            m,
-            bias: nonlinear_effects(robot, q, qd),
-            free,
-        })
+        let n = robot.dof();
+        let mut m = [0.0; MAX_DOF * MAX_DOF];
+        mass_matrix_into(robot, q, &mut m);
+        let free = factor(&m, n, h, kp, kd, &[true; MAX_DOF])?;
+        let mut bias = [0.0; MAX_DOF];
+        bias[..n].copy_from_slice(&nonlinear_effects(robot, q, qd));
+        Ok(ArmDynamics { n, m, bias, free })
     }
 }
 
 /// The factor of `M + h diag(kd) + h^2 diag(kp)` over the joints whose servo is `active`.
 fn factor(
-    m: &[[f64; DOF]; DOF],
+    m: &[f64; MAX_DOF * MAX_DOF],
+    n: usize,
     h: f64,
-    kp: &[f64; DOF],
-    kd: &[f64; DOF],
-    active: &[bool; DOF],
-) -> Result<Cholesky6> {
+    kp: &[f64],
+    kd: &[f64],
+    active: &[bool; MAX_DOF],
+) -> Result<Cholesky> {
     let mut a = *m;
-    for j in (0..DOF).filter(|&j| active[j]) {
-        a[j][j] += h * kd[j] + h * h * kp[j];
+    for j in (0..n).filter(|&j| active[j]) {
+        a[j * n + j] += h * kd[j] + h * h * kp[j];
     }
-    Cholesky6::new(&a).ok_or_else(|| {
+    Cholesky::new(&a[..n * n], n).ok_or_else(|| {
         Error::Dynamics("the mass matrix is not positive definite at this configuration".into())
     })
 }
@@ -111,10 +128,10 @@ impl Integrator {
         robot: &Robot,
         dynamics: &ArmDynamics,
         law: &ServoLaw,
-        q: &mut [f64; DOF],
-        qd: &mut [f64; DOF],
+        q: &mut [f64],
+        qd: &mut [f64],
         h: f64,
-    ) -> Result<[f64; DOF]> {
+    ) -> Result<[f64; MAX_DOF]> {
         match self {
             Integrator::ImplicitEuler => implicit_euler(dynamics, law, q, qd, h),
             Integrator::Rk4 => rk4(robot, law, q, qd, h),
@@ -127,27 +144,29 @@ impl Integrator {
 fn implicit_euler(
     d: &ArmDynamics,
     law: &ServoLaw,
-    q: &mut [f64; DOF],
-    qd: &mut [f64; DOF],
+    q: &mut [f64],
+    qd: &mut [f64],
     h: f64,
-) -> Result<[f64; DOF]> {
-    let mut active = [true; DOF];
-    let mut fixed = [0.0; DOF];
-    let mut refactored: Option<Cholesky6> = None;
+) -> Result<[f64; MAX_DOF]> {
+    let n = d.n;
+    let mut active = [true; MAX_DOF];
+    let mut fixed = [0.0; MAX_DOF];
+    let mut refactored: Option<Cholesky> = None;
     loop {
-        let rhs: [f64; DOF] = std::array::from_fn(|i| {
-            let mqd: f64 = (0..DOF).map(|k| d.m[i][k] * qd[k]).sum();
+        let mut rhs = [0.0; MAX_DOF];
+        for i in 0..n {
+            let mqd: f64 = (0..n).map(|k| d.m[i * n + k] * qd[k]).sum();
             let drive = if active[i] {
                 law.c[i] - law.kp[i] * q[i]
             } else {
                 fixed[i]
             };
-            mqd + h * (drive - d.bias[i])
-        });
-        let v = refactored.as_ref().unwrap_or(&d.free).solve(&rhs);
-        let mut tau = [0.0; DOF];
+            rhs[i] = mqd + h * (drive - d.bias[i]);
+        }
+        let v = refactored.as_ref().unwrap_or(&d.free).solve(&rhs[..n]);
+        let mut tau = [0.0; MAX_DOF];
         let mut saturated = false;
-        for j in 0..DOF {
+        for j in 0..n {
             tau[j] = if active[j] {
                 law.c[j] - law.kp[j] * (q[j] + h * v[j]) - law.kd[j] * v[j]
             } else {
@@ -160,13 +179,13 @@ fn implicit_euler(
             }
         }
         if !saturated {
-            *qd = v;
-            for (qj, vj) in q.iter_mut().zip(&v) {
+            qd[..n].copy_from_slice(&v[..n]);
+            for (qj, vj) in q.iter_mut().zip(&v[..n]) {
                 *qj += h * vj;
             }
             return Ok(tau);
         }
-        refactored = Some(factor(&d.m, h, &law.kp, &law.kd, &active)?);
+        refactored = Some(factor(&d.m, n, h, &law.kp, &law.kd, &active)?);
     }
 }
 
@@ -174,15 +193,28 @@ fn implicit_euler(
 fn rk4(
     robot: &Robot,
     law: &ServoLaw,
-    q: &mut [f64; DOF],
-    qd: &mut [f64; DOF],
+    q: &mut [f64],
+    qd: &mut [f64],
     h: f64,
-) -> Result<[f64; DOF]> {
-    let f = |q: &[f64; DOF], qd: &[f64; DOF]| forward_dynamics(robot, q, qd, &law.torque(q, qd));
-    let along = |x: &[f64; DOF], dx: &[f64; DOF], s: f64| -> [f64; DOF] {
-        std::array::from_fn(|j| x[j] + s * dx[j])
+) -> Result<[f64; MAX_DOF]> {
+    let n = law.n;
+    type V = [f64; MAX_DOF];
+    let f = |q: &V, qd: &V| -> Result<V> {
+        let a = forward_dynamics(robot, &q[..n], &qd[..n], &law.torque(q, qd)[..n])?;
+        let mut out = [0.0; MAX_DOF];
+        out[..n].copy_from_slice(&a);
+        Ok(out)
     };
-    let (q0, v0) = (*q, *qd);
+    let along = |x: &V, dx: &V, s: f64| -> V {
+        let mut out = [0.0; MAX_DOF];
+        for j in 0..n {
+            out[j] = x[j] + s * dx[j];
+        }
+        out
+    };
+    let (mut q0, mut v0) = ([0.0; MAX_DOF], [0.0; MAX_DOF]);
+    q0[..n].copy_from_slice(q);
+    v0[..n].copy_from_slice(qd);
     let tau0 = law.torque(&q0, &v0);
     let a1 = f(&q0, &v0)?;
     let (q2, v2) = (along(&q0, &v0, h / 2.0), along(&v0, &a1, h / 2.0));
@@ -191,7 +223,7 @@ fn rk4(
     let a3 = f(&q3, &v3)?;
     let (q4, v4) = (along(&q0, &v3, h), along(&v0, &a3, h));
     let a4 = f(&q4, &v4)?;
-    for j in 0..DOF {
+    for j in 0..n {
         q[j] = q0[j] + h / 6.0 * (v0[j] + 2.0 * v2[j] + 2.0 * v3[j] + v4[j]);
         qd[j] = v0[j] + h / 6.0 * (a1[j] + 2.0 * a2[j] + 2.0 * a3[j] + a4[j]);
     }
@@ -215,18 +247,23 @@ pub(crate) fn hermite(q0: f64, v0: f64, q1: f64, v1: f64, h: f64, s: f64) -> (f6
 #[cfg(test)]
 mod tests {
     use super::*;
-    use nalgebra::Vector6;
+    use crate::dynamics::mass_matrix;
+    use nalgebra::DVector;
 
+    const DOF: usize = 6;
     const Q0: [f64; DOF] = [0.3, -1.2, -0.8, 0.5, 0.9, -0.4];
     const V0: [f64; DOF] = [0.4, -0.3, 0.6, -1.0, 0.8, 1.5];
 
     fn limp() -> ServoLaw {
-        ServoLaw {
-            c: [0.0; DOF],
-            kp: [0.0; DOF],
-            kd: [0.0; DOF],
-            limit: [f64::INFINITY; DOF],
-        }
+        let mut law = ServoLaw::zero(DOF);
+        law.limit = [f64::INFINITY; MAX_DOF];
+        law
+    }
+
+    fn arr(x: &[f64]) -> [f64; MAX_DOF] {
+        let mut a = [0.0; MAX_DOF];
+        a[..x.len()].copy_from_slice(x);
+        a
     }
 
     /// `seconds` of motion under `law` from `Q0`, `V0`, dynamics refreshed every step.
@@ -286,10 +323,13 @@ mod tests {
         let g = crate::dynamics::gravity(&r, &Q0);
         // Holding Q0 with gravity fed forward: c = kp Q0 + g.
         let law = ServoLaw {
-            c: std::array::from_fn(|j| kp[j] * Q0[j] + g[j]),
-            kp,
-            kd,
-            limit: [f64::INFINITY; DOF],
+            n: DOF,
+            c: arr(&std::array::from_fn::<f64, DOF, _>(|j| {
+                kp[j] * Q0[j] + g[j]
+            })),
+            kp: arr(&kp),
+            kd: arr(&kd),
+            limit: [f64::INFINITY; MAX_DOF],
         };
         let (q_ref, _) = integrate(&r, Integrator::Rk4, &law, 2e-5, 0.1);
         let (q_ie, v_ie) = integrate(&r, Integrator::ImplicitEuler, &law, 1e-3, 0.1);
@@ -313,16 +353,16 @@ mod tests {
     fn saturated_servos_give_their_limit() {
         let r = Robot::powercube6();
         let mut law = limp();
-        law.kp = [1e4; DOF];
-        law.kd = [1e2; DOF];
-        law.c = std::array::from_fn(|j| law.kp[j] * (Q0[j] + 1.0));
-        law.limit = [5.0; DOF];
+        law.kp = [1e4; MAX_DOF];
+        law.kd = [1e2; MAX_DOF];
+        law.c = std::array::from_fn(|j| law.kp[j] * (Q0.get(j).unwrap_or(&0.0) + 1.0));
+        law.limit = [5.0; MAX_DOF];
         let (mut q, mut qd) = (Q0, [0.0; DOF]);
         let d = ArmDynamics::at(&r, &q, &qd, 1e-3, &law.kp, &law.kd).unwrap();
         let tau = Integrator::ImplicitEuler
             .step(&r, &d, &law, &mut q, &mut qd, 1e-3)
             .unwrap();
-        assert_eq!(tau, [5.0; DOF]);
+        assert_eq!(tau[..DOF], [5.0; DOF]);
         // With every servo at its limit the step is forward dynamics under 5 N m.
         let a = forward_dynamics(&r, &Q0, &[0.0; DOF], &[5.0; DOF]).unwrap();
         for j in 0..DOF {
@@ -334,12 +374,13 @@ mod tests {
     fn without_gravity_kinetic_energy_and_joint_1_momentum_are_kept() {
         // No gravity, no torque, no friction: the kinetic energy qd' M qd / 2 is constant, and so
         // is the momentum conjugate to joint 1 (M does not depend on q1): (M qd)_1.
-        let mut r = Robot::powercube6();
-        r.gravity = nalgebra::Vector3::zeros();
+        let mut model = Robot::powercube6().into_model();
+        model.gravity = nalgebra::Vector3::zeros();
+        let r = Robot::new(model).unwrap();
         let energy_momentum = |q: &[f64; DOF], v: &[f64; DOF]| {
             let m = mass_matrix(&r, q);
-            let v = Vector6::from_column_slice(v);
-            let p = m * v;
+            let v = DVector::from_column_slice(v);
+            let p = &m * &v;
             (0.5 * v.dot(&p), p[0])
         };
         let (e0, p0) = energy_momentum(&Q0, &V0);

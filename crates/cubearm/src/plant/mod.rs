@@ -12,7 +12,6 @@
 //! previous one, so the order of the calls is the bus order.
 
 mod bus;
-mod cholesky;
 mod current_offset;
 mod encoder;
 mod ideal;
@@ -41,7 +40,6 @@ pub use ramp::{RampCommand, RampGenerator, RampLimits, MIN_ACCELERATION, MIN_VEL
 pub use servo::{Servo, ServoGains, BANDWIDTH, DAMPING, INTEGRAL_RATIO};
 
 use crate::error::Result;
-use crate::model::DOF;
 
 /// One time-stamped reading of one module.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -54,14 +52,19 @@ pub struct Measurement {
     pub qd: f64,
 }
 
-/// A set of six joint modules served one after another: read one, command it, go on to the next.
+/// A set of joint modules served one after another: read one, command it, go on to the next.
 pub trait Plant {
-    /// Puts the arm at rest at `q` (rad) and restarts the clock at 0 s. A simulated plant sets its
-    /// state; a hardware plant may refuse ([`crate::Error::Input`]) if the arm is elsewhere.
+    /// Number of joints (modules).
+    fn dof(&self) -> usize;
+
+    /// Puts the arm at rest at `q` (rad or m, one per joint) and restarts the clock at 0 s. A
+    /// simulated plant sets its state; a hardware plant may refuse ([`crate::Error::Input`]) if
+    /// the arm is elsewhere.
     ///
     /// # Errors
-    /// [`crate::Error::Input`] for non-finite positions or a plant that cannot be placed.
-    fn place(&mut self, q: &[f64; DOF]) -> Result<()>;
+    /// [`crate::Error::Input`] for non-finite positions, a `q` of another length than
+    /// [`Plant::dof`], or a plant that cannot be placed.
+    fn place(&mut self, q: &[f64]) -> Result<()>;
 
     /// Reads module `joint` (0-based) in the next bus slot and returns what it reported.
     ///
@@ -82,15 +85,26 @@ pub trait Plant {
     }
 }
 
-/// [`crate::Error::Input`] unless `joint < DOF`.
-pub(crate) fn check_joint(joint: usize) -> Result<()> {
-    if joint < DOF {
+/// [`crate::Error::Input`] unless `joint < dof`.
+pub(crate) fn check_joint(joint: usize, dof: usize) -> Result<()> {
+    if joint < dof {
         Ok(())
     } else {
         Err(crate::Error::Input(format!(
-            "joint index must be < {DOF}, got {joint}"
+            "joint index must be < {dof}, got {joint}"
         )))
     }
+}
+
+/// [`crate::Error::Input`] unless `q` has `dof` finite values.
+pub(crate) fn check_place(q: &[f64], dof: usize) -> Result<()> {
+    if q.len() != dof {
+        return Err(crate::Error::Input(format!(
+            "q: expected {dof} joint values, got {}",
+            q.len()
+        )));
+    }
+    check_finite("q", q)
 }
 
 pub(crate) use crate::error::check_finite;

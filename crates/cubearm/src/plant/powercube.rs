@@ -1,15 +1,17 @@
-//! The simulated PowerCube arm: rigid-body dynamics of the whole arm driven by six modules, each
-//! following the extended ramp commands it gets with its own ramp generator and servo.
+//! The simulated PowerCube arm: rigid-body dynamics of the whole arm driven by one module per
+//! joint, each following the extended ramp commands it gets with its own ramp generator and servo.
 
 use super::integrator::{hermite, ArmDynamics, ServoLaw};
 use super::ramp::RampLimits;
 use super::{
-    check_finite, check_joint, current_limited_torque, motor_current, quantise, BusClock,
-    CurrentOffset, Measurement, Plant, PowerCubeConfig, RampCommand, RampGenerator, Servo,
+    check_finite, check_joint, check_place, current_limited_torque, module_current, quantise,
+    BusClock, CurrentOffset, Measurement, Plant, PowerCubeConfig, RampCommand, RampGenerator,
+    Servo,
 };
 use crate::dynamics::gravity;
-use crate::error::Result;
-use crate::model::{Robot, DOF};
+use crate::error::{Error, Result};
+use crate::model::Motor;
+use crate::Robot;
 use std::collections::VecDeque;
 
 /// A command on its way to a module.
@@ -30,34 +32,45 @@ struct Pending {
 #[derive(Debug, Clone)]
 pub struct PowerCubePlant {
     robot: Robot,
+    /// Every joint's motor model (a PowerCube module's current limit shapes its torque).
+    motors: Vec<Motor>,
     config: PowerCubeConfig,
     bus: BusClock,
     offset: CurrentOffset,
     /// Steps done; the state below is at `tick * step`.
     tick: u64,
-    q: [f64; DOF],
-    qd: [f64; DOF],
+    q: Vec<f64>,
+    qd: Vec<f64>,
     /// State one step earlier, for interpolation.
-    q_prev: [f64; DOF],
-    qd_prev: [f64; DOF],
+    q_prev: Vec<f64>,
+    qd_prev: Vec<f64>,
     /// Servo torques over the last step, N m.
-    tau: [f64; DOF],
-    ramps: [RampGenerator; DOF],
-    servos: [Servo; DOF],
+    tau: Vec<f64>,
+    ramps: Vec<RampGenerator>,
+    servos: Vec<Servo>,
     pending: VecDeque<Pending>,
     /// Dynamics held between refreshes (implicit Euler only).
     dynamics: Option<ArmDynamics>,
     /// The positions the modules last reported: the host aims its ramp targets from them.
-    reported: [f64; DOF],
+    reported: Vec<f64>,
 }
 
 impl PowerCubePlant {
     /// The arm at rest at the zero configuration, time 0.
     ///
     /// # Errors
-    /// As [`PowerCubeConfig::check`].
+    /// As [`PowerCubeConfig::check`]; [`Error::Model`] naming the first joint without a motor
+    /// model; [`Error::Input`] for a servo list of another length than the joints.
     pub fn new(robot: &Robot, config: PowerCubeConfig) -> Result<Self> {
         config.check()?;
+        let n = robot.dof();
+        let motors: Vec<Motor> = robot.motors()?.into_iter().cloned().collect();
+        if config.servo.len() != n {
+            return Err(Error::Input(format!(
+                "servo: expected {n} gains (one per joint), got {}",
+                config.servo.len()
+            )));
+        }
         let mut seeds = super::rng::SplitMix64::new(config.seed);
         let bus = BusClock::new(config.bus, seeds.next_u64())?;
         let offset = CurrentOffset::new(
@@ -65,27 +78,29 @@ impl PowerCubePlant {
             config.current_error_amplitude,
             seeds.next_u64(),
         );
-        let ramps =
-            std::array::from_fn(|j| RampGenerator::new(0.0, ramp_limits(robot, &config, j)));
-        let servos = std::array::from_fn(|j| Servo::new(config.servo[j]));
+        let ramps = (0..n)
+            .map(|j| RampGenerator::new(0.0, ramp_limits(robot, &config, j)))
+            .collect();
+        let servos = config.servo.iter().map(|g| Servo::new(*g)).collect();
         let mut plant = PowerCubePlant {
             robot: robot.clone(),
+            motors,
             config,
             bus,
             offset,
             tick: 0,
-            q: [0.0; DOF],
-            qd: [0.0; DOF],
-            q_prev: [0.0; DOF],
-            qd_prev: [0.0; DOF],
-            tau: [0.0; DOF],
+            q: vec![0.0; n],
+            qd: vec![0.0; n],
+            q_prev: vec![0.0; n],
+            qd_prev: vec![0.0; n],
+            tau: vec![0.0; n],
             ramps,
             servos,
             pending: VecDeque::new(),
             dynamics: None,
-            reported: [0.0; DOF],
+            reported: vec![0.0; n],
         };
-        plant.place(&[0.0; DOF])?;
+        plant.place(&vec![0.0; n])?;
         Ok(plant)
     }
 
@@ -105,33 +120,42 @@ impl PowerCubePlant {
     }
 
     /// True joint positions (rad) and velocities (rad/s) at [`Self::time`].
-    pub fn state(&self) -> ([f64; DOF], [f64; DOF]) {
-        (self.q, self.qd)
+    pub fn state(&self) -> (&[f64], &[f64]) {
+        (&self.q, &self.qd)
     }
 
-    /// True joint positions (rad) and velocities (rad/s) at `t` (s), between the last two steps.
-    fn state_at(&self, t: f64) -> ([f64; DOF], [f64; DOF]) {
+    /// True position (rad) and velocity (rad/s) of joint `j` at `t` (s), between the last two
+    /// steps.
+    fn joint_at(&self, j: usize, t: f64) -> (f64, f64) {
         let h = self.config.step;
         let s = 1.0 - (self.time() - t) / h;
         if self.tick == 0 || s >= 1.0 {
-            return (self.q, self.qd);
+            return (self.q[j], self.qd[j]);
         }
-        let mut q = [0.0; DOF];
-        let mut qd = [0.0; DOF];
-        for j in 0..DOF {
-            (q[j], qd[j]) = hermite(self.q_prev[j], self.qd_prev[j], self.q[j], self.qd[j], h, s);
-        }
-        (q, qd)
+        hermite(self.q_prev[j], self.qd_prev[j], self.q[j], self.qd[j], h, s)
+    }
+
+    /// True joint positions (rad) and velocities (rad/s) at `t` (s), between the last two steps.
+    fn state_at(&self, t: f64) -> (Vec<f64>, Vec<f64>) {
+        (0..self.q.len()).map(|j| self.joint_at(j, t)).unzip()
     }
 
     /// Joint torques the servos applied over the last step, N m.
-    pub fn torque(&self) -> [f64; DOF] {
-        self.tau
+    pub fn torque(&self) -> &[f64] {
+        &self.tau
     }
 
     /// The set-points (position rad, velocity rad/s) of the modules' ramp generators.
-    pub fn set_points(&self) -> [(f64, f64); DOF] {
-        std::array::from_fn(|j| (self.ramps[j].position(), self.ramps[j].velocity()))
+    pub fn set_points(&self) -> Vec<(f64, f64)> {
+        self.ramps
+            .iter()
+            .map(|r| (r.position(), r.velocity()))
+            .collect()
+    }
+
+    /// The current of module `j` (A) by the motor model at joint velocity `qd` and torque `tau`.
+    pub fn module_current(&self, j: usize, qd: f64, tau: f64) -> f64 {
+        module_current(&self.motors[j], qd, tau)
     }
 
     /// Hands module `joint` (0-based) an extended ramp command at once: the entry point of a
@@ -140,7 +164,7 @@ impl PowerCubePlant {
     /// # Errors
     /// [`crate::Error::Input`] for a bad joint or non-finite command values.
     pub fn command_ramp(&mut self, joint: usize, c: RampCommand) -> Result<()> {
-        check_joint(joint)?;
+        check_joint(joint, self.q.len())?;
         check_finite("ramp command", &[c.target, c.velocity, c.acceleration])?;
         self.ramps[joint].command(c);
         Ok(())
@@ -151,7 +175,7 @@ impl PowerCubePlant {
     ///
     /// # Errors
     /// Whatever a step returns (a singular mass matrix).
-    pub fn advance(&mut self, t: f64) -> Result<([f64; DOF], [f64; DOF])> {
+    pub fn advance(&mut self, t: f64) -> Result<(Vec<f64>, Vec<f64>)> {
         self.advance_to(t)?;
         Ok(self.state_at(t))
     }
@@ -173,16 +197,15 @@ impl PowerCubePlant {
             self.ramps[p.joint].command(p.command);
         }
         // The servos aim at the set-points at the end of the step.
-        let mut law = ServoLaw {
-            c: [0.0; DOF],
-            kp: std::array::from_fn(|j| self.servos[j].gains.kp),
-            kd: std::array::from_fn(|j| self.servos[j].gains.kd),
-            limit: [0.0; DOF],
-        };
-        for j in 0..DOF {
+        let n = self.q.len();
+        let mut law = ServoLaw::zero(n);
+        for j in 0..n {
+            law.kp[j] = self.servos[j].gains.kp;
+            law.kd[j] = self.servos[j].gains.kd;
             self.ramps[j].step(h);
             law.c[j] = self.servos[j].drive(self.ramps[j].position(), self.ramps[j].velocity());
-            law.limit[j] = current_limited_torque(&self.robot.joints[j].actuator, self.qd[j]);
+            let max = self.robot.joints[j].limits.effort;
+            law.limit[j] = current_limited_torque(&self.motors[j], max, self.qd[j]);
         }
         if self.tick % u64::from(self.config.dynamics_refresh) == 0 || self.dynamics.is_none() {
             self.dynamics = Some(ArmDynamics::at(
@@ -194,10 +217,10 @@ impl PowerCubePlant {
                 &law.kd,
             )?);
         }
-        self.q_prev = self.q;
-        self.qd_prev = self.qd;
+        self.q_prev.copy_from_slice(&self.q);
+        self.qd_prev.copy_from_slice(&self.qd);
         let dynamics = self.dynamics.as_ref().expect("refreshed above");
-        self.tau = self.config.integrator.step(
+        let tau = self.config.integrator.step(
             &self.robot,
             dynamics,
             &law,
@@ -205,7 +228,8 @@ impl PowerCubePlant {
             &mut self.qd,
             h,
         )?;
-        for j in 0..DOF {
+        self.tau.copy_from_slice(&tau[..n]);
+        for j in 0..n {
             let p = self.ramps[j].position();
             self.servos[j].integrate(p, self.q[j], self.tau[j], law.limit[j], h);
         }
@@ -221,42 +245,49 @@ fn ramp_limits(robot: &Robot, config: &PowerCubeConfig, j: usize) -> RampLimits 
     RampLimits {
         min_velocity: config.min_velocity,
         min_acceleration: config.min_acceleration,
-        max_velocity: joint.actuator.max_velocity,
-        max_acceleration: joint.actuator.max_acceleration,
-        q_min: joint.q_min,
-        q_max: joint.q_max,
+        max_velocity: joint.limits.velocity,
+        max_acceleration: joint.limits.acceleration,
+        q_min: joint.limits.q_min,
+        q_max: joint.limits.q_max,
     }
 }
 
 impl Plant for PowerCubePlant {
+    fn dof(&self) -> usize {
+        self.q.len()
+    }
+
     /// At rest at `q`, every servo already holding its joint's gravity load.
-    fn place(&mut self, q: &[f64; DOF]) -> Result<()> {
-        check_finite("q", q)?;
+    fn place(&mut self, q: &[f64]) -> Result<()> {
+        check_place(q, self.q.len())?;
         let g = gravity(&self.robot, q);
-        for j in 0..DOF {
+        for j in 0..q.len() {
             self.ramps[j] = RampGenerator::new(q[j], ramp_limits(&self.robot, &self.config, j));
             self.servos[j] = Servo::new(self.config.servo[j]);
             self.servos[j].hold(g[j]);
         }
         self.tick = 0;
-        (self.q, self.qd, self.q_prev, self.qd_prev) = (*q, [0.0; DOF], *q, [0.0; DOF]);
-        self.tau = g;
+        self.q.copy_from_slice(q);
+        self.q_prev.copy_from_slice(q);
+        self.qd.fill(0.0);
+        self.qd_prev.fill(0.0);
+        self.tau.copy_from_slice(&g);
         self.pending.clear();
         self.dynamics = None;
         self.bus.restart();
-        self.reported = *q;
+        self.reported.copy_from_slice(q);
         Ok(())
     }
 
     fn measure(&mut self, joint: usize) -> Result<Measurement> {
-        check_joint(joint)?;
+        check_joint(joint, self.q.len())?;
         let t = self.bus.next_slot();
         self.advance_to(t)?;
-        let (q, qd) = self.state_at(t);
+        let (q, qd) = self.joint_at(joint, t);
         let m = Measurement {
             t,
-            q: quantise(q[joint], self.config.encoder_step),
-            qd: quantise(qd[joint], self.config.velocity_step),
+            q: quantise(q, self.config.encoder_step),
+            qd: quantise(qd, self.config.velocity_step),
         };
         self.reported[joint] = m.q;
         Ok(m)
@@ -265,9 +296,9 @@ impl Plant for PowerCubePlant {
     /// The paper's extended ramp command for `u`, aimed from the module's last reported position
     /// at its own velocity limit; it reaches the module `bus.latency` after the latest reading.
     fn command(&mut self, joint: usize, u: f64) -> Result<()> {
-        check_joint(joint)?;
+        check_joint(joint, self.q.len())?;
         check_finite("u", &[u])?;
-        let velocity = self.robot.joints[joint].actuator.max_velocity;
+        let velocity = self.robot.joints[joint].limits.velocity;
         self.pending.push_back(Pending {
             t: self.bus.last() + self.config.bus.latency,
             joint,
@@ -279,15 +310,20 @@ impl Plant for PowerCubePlant {
     /// The motor model on the true velocities and servo torques, plus the model's error.
     fn supply_current(&mut self) -> Option<f64> {
         let t = self.bus.last();
-        let (_, qd) = self.state_at(t);
-        Some(motor_current(&self.robot, &qd, &self.tau) + self.offset.at(t))
+        let i: f64 = (0..self.q.len())
+            .map(|j| module_current(&self.motors[j], self.joint_at(j, t).1, self.tau[j]))
+            .sum();
+        Some(i + self.offset.at(t))
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::plant::motor_current;
     use approx::assert_abs_diff_eq;
+
+    const DOF: usize = 6;
 
     /// Reads and commands every module with `u` for `seconds`, the loop's pattern.
     fn drive(p: &mut PowerCubePlant, u: [f64; DOF], seconds: f64) -> Vec<Measurement> {
@@ -347,7 +383,7 @@ mod tests {
         p.place(&rest()).unwrap();
         let u = [0.5, -0.4, 0.3, -1.0, 1.0, 2.0];
         drive(&mut p, u, 0.5);
-        let (q0, v0) = p.state();
+        let (q0, v0) = (p.state().0.to_vec(), p.state().1.to_vec());
         let t0 = p.time();
         drive(&mut p, u, 1.0);
         let (q1, v1) = p.state();
@@ -392,7 +428,7 @@ mod tests {
         p.measure(0).unwrap();
         // At rest holding gravity: sum igap + km |g| / G, plus the 1.5 A offset.
         let g = gravity(&r, &rest());
-        let want = motor_current(&r, &[0.0; DOF], &g) + 1.5;
+        let want = motor_current(&r, &[0.0; DOF], &g).unwrap() + 1.5;
         assert_abs_diff_eq!(p.supply_current().unwrap(), want, epsilon = 1e-9);
     }
 
@@ -403,7 +439,8 @@ mod tests {
             let mut p = PowerCubePlant::new(&r, PowerCubeConfig::paper(&r, seed)).unwrap();
             p.place(&rest()).unwrap();
             let m = drive(&mut p, [0.7, -0.3, 0.2, 1.0, -1.0, 0.5], 1.0);
-            (m, p.state(), p.supply_current())
+            let (q, qd) = p.state();
+            (m, (q.to_vec(), qd.to_vec()), p.supply_current())
         };
         assert_eq!(run(11), run(11));
         assert_ne!(run(11).0, run(12).0);

@@ -4,7 +4,7 @@ use super::encoder::ENCODER_STEP;
 use super::ramp::{MIN_ACCELERATION, MIN_VELOCITY};
 use super::{joint_inertia_range, BusTiming, Integrator, ServoGains};
 use crate::error::{Error, Result};
-use crate::model::{Robot, DOF};
+use crate::Robot;
 
 /// Integration step, s, which is also the period of the modules' ramp generators. Chosen: 1 ms, 16
 /// steps per command cycle; the implicit servo needs no smaller one for stability, and halving it
@@ -37,8 +37,8 @@ pub struct PowerCubeConfig {
     /// With [`Integrator::ImplicitEuler`], steps between two evaluations of the dynamics (1 = every
     /// step; [`Integrator::Rk4`] evaluates it in every stage).
     pub dynamics_refresh: u32,
-    /// Each module's PID.
-    pub servo: [ServoGains; DOF],
+    /// Each module's PID, one per joint.
+    pub servo: Vec<ServoGains>,
     /// Position resolution of a reading, rad.
     pub encoder_step: f64,
     /// Velocity resolution of a reading, rad/s.
@@ -69,9 +69,12 @@ impl PowerCubeConfig {
             step: STEP,
             integrator: Integrator::ImplicitEuler,
             dynamics_refresh: DYNAMICS_REFRESH,
-            servo: range.map(|(lo, hi)| ServoGains::for_inertia_range(lo, hi)),
+            servo: range
+                .iter()
+                .map(|&(lo, hi)| ServoGains::for_inertia_range(lo, hi))
+                .collect(),
             encoder_step: ENCODER_STEP,
-            velocity_step: ENCODER_STEP / bus.period(),
+            velocity_step: ENCODER_STEP / bus.period(robot.dof()),
             min_velocity: MIN_VELOCITY,
             min_acceleration: MIN_ACCELERATION,
             current_error_mean: PAPER_CURRENT_ERROR_MEAN,

@@ -21,6 +21,22 @@ impl Frame {
         }
     }
 
+    /// The pose at `xyz` (m) with roll, pitch, yaw `rpy` (rad, URDF's convention, see
+    /// [`rpy_to_matrix`]).
+    pub fn from_xyz_rpy(xyz: [f64; 3], rpy: [f64; 3]) -> Self {
+        Frame {
+            r: rpy_to_matrix(rpy[0], rpy[1], rpy[2]),
+            p: Vector3::from(xyz),
+        }
+    }
+
+    /// Whether this is exactly the identity (what the frames of most models are: the
+    /// algorithms then skip the product).
+    #[inline]
+    pub fn is_identity(&self) -> bool {
+        self.r == Matrix3::identity() && self.p == Vector3::zeros()
+    }
+
     /// `self * other`: the pose of `other`'s child in `self`'s parent.
     #[inline]
     pub fn compose(&self, other: &Frame) -> Frame {
@@ -38,6 +54,12 @@ impl Frame {
             r: rt,
             p: -(rt * self.p),
         }
+    }
+
+    /// Applies the transform to a point: `r x + p`.
+    #[inline]
+    pub fn apply(&self, x: &Vector3<f64>) -> Vector3<f64> {
+        self.r * x + self.p
     }
 
     /// The 4x4 homogeneous matrix.

@@ -1,15 +1,18 @@
-//! The closed-form branches: shoulder x elbow x wrist.
+//! The OPW closed form's branches: shoulder x elbow x wrist.
 
 use super::atan2::atan2;
-use crate::kinematics::{mdh_transform, Frame};
-use crate::model::{Robot, DOF};
+use super::opw_geometry::{OpwGeometry, OPW_DOF};
+use crate::kinematics::mdh_transform;
+use crate::model::{Frame, JointKind, Model};
 use nalgebra::Matrix3;
+
+const DOF: usize = OPW_DOF;
 
 /// Up to 8 raw solutions (joint angles in rad, wrapped to (-pi, pi]), before the joint limits.
 #[derive(Debug, Clone, Copy)]
 pub struct Branches {
     /// The solutions; only the first `len` are set.
-    pub q: [[f64; DOF]; 8],
+    pub q: [[f64; OPW_DOF]; 8],
     /// How many solutions were found.
     pub len: usize,
     /// Why there are none, when `len == 0`.
@@ -54,15 +57,28 @@ fn wrap(x: f64) -> f64 {
     y
 }
 
-/// Below this `|sin(q5)|` the closed-form q6 loses digits; q6 then comes from the residual
-/// rotation instead.
-const WRIST_NEAR: f64 = 1e-6;
+/// The near-singular wrist zone: below this `|sin(q5)|` the closed form's q6 loses digits (q6
+/// then comes from the residual rotation) and `q4` is pulled towards the reference.
+pub const WRIST_NEAR: f64 = 1e-6;
 
-/// Every closed-form solution for the flange pose `target` (base frame).
+/// The largest tilt of the tool (rad) that the pull towards the reference may cost in the
+/// near-singular zone: 1e-9 rad, the accuracy every IK solution otherwise meets.
+///
+/// Why a pull, and why this much: at `|sin(q5)| = s` the pose fixes `q4 + q6` (or `q4 - q6`) as
+/// well as ever, but `q4` alone only to `delta / s`, `delta` the pose's own error (1e-16 for an
+/// exact FK pose, 1e-12 and more for poses composed or read from files): it is the angle of a
+/// vector of length `s`. Another `q4`, `Delta` away, with `q5` and `q6` refitted, tilts the tool
+/// by `s |sin(Delta)|` at most. So within the zone `q4` is the exact branch's moved towards
+/// `q_ref[3]` by up to `WRIST_TILT (1/s - 1/WRIST_NEAR)` (zero at the zone's edge, so nothing
+/// jumps there; `1` rad at `s = 1e-9`, every angle below `s = 3e-10` and at the singularity
+/// itself): the pose is met to `WRIST_TILT` rad, and repeated calls with the previous solution
+/// as `q_ref` return continuous angles along any path through or near the singularity.
+pub const WRIST_TILT: f64 = 1e-9;
+
+/// Every closed-form solution for the flange pose `target` (base frame, MDH frame 0).
 ///
 /// `q_ref` (rad) chooses the free angle at singular poses (see the module documentation).
-pub fn solve_branches(robot: &Robot, target: &Frame, q_ref: &[f64; DOF]) -> Branches {
-    let g = &robot.opw;
+pub fn solve_branches(g: &OpwGeometry, model: &Model, target: &Frame, q_ref: &[f64]) -> Branches {
     let mut out = Branches {
         q: [[0.0; DOF]; 8],
         len: 0,
@@ -162,7 +178,7 @@ pub fn solve_branches(robot: &Robot, target: &Frame, q_ref: &[f64; DOF]) -> Bran
             let (sp, cp) = (s2 * c3c + c2 * s3c, c2 * c3c - s2 * s3c);
             let rzt = Matrix3::new(cp, sp, 0.0, -sp, cp, 0.0, 0.0, 0.0, 1.0);
             let m = g.x23.transpose() * (rzt * n);
-            wrist(robot, &m, q123, q_ref, &mut out);
+            wrist(g, model, &m, q123, q_ref, &mut out);
         }
     }
     if out.len > 0 {
@@ -174,9 +190,16 @@ pub fn solve_branches(robot: &Robot, target: &Frame, q_ref: &[f64; DOF]) -> Bran
 /// Adds the one or two wrist solutions for the arm joints `q123` (rad), given
 /// `m = (R_03 RotX(alpha_3))^T R_06 = Rz(t4) RotX(alpha_4) Rz(t5) RotX(alpha_5) Rz(t6)`.
 #[inline]
-fn wrist(robot: &Robot, m: &Matrix3<f64>, q123: [f64; 3], q_ref: &[f64; DOF], out: &mut Branches) {
-    let g = &robot.opw;
-    let j = &robot.joints;
+fn wrist(
+    g: &OpwGeometry,
+    model: &Model,
+    m: &Matrix3<f64>,
+    q123: [f64; 3],
+    q_ref: &[f64],
+    out: &mut Branches,
+) {
+    let j = &model.joints;
+    let rev = JointKind::Revolute;
     let [_, s4, s5] = g.s_wrist;
     let c5 = -s4 * s5 * m[(2, 2)];
     let hyp = (m[(0, 2)] * m[(0, 2)] + m[(1, 2)] * m[(1, 2)]).sqrt();
@@ -194,8 +217,8 @@ fn wrist(robot: &Robot, m: &Matrix3<f64>, q123: [f64; 3], q_ref: &[f64; DOF], ou
             1.0,
         );
         let r45 = rz4
-            * mdh_transform(&j[4].mdh, t5 - g.offsets[4]).r
-            * mdh_transform(&j[5].mdh, -g.offsets[5]).r;
+            * mdh_transform(&j[4].mdh, rev, t5 - g.offsets[4]).r
+            * mdh_transform(&j[5].mdh, rev, -g.offsets[5]).r;
         let rest = r45.transpose() * *m;
         let t6 = atan2(rest[(1, 0)], rest[(0, 0)]);
         let q = [
@@ -211,15 +234,32 @@ fn wrist(robot: &Robot, m: &Matrix3<f64>, q123: [f64; 3], q_ref: &[f64; DOF], ou
             out.len += 1;
         }
     };
-    if hyp < SING {
-        let t4 = q_ref[3] + g.offsets[3];
-        push(t4, if c5 >= 0.0 { 0.0 } else { std::f64::consts::PI });
-    } else if hyp < WRIST_NEAR {
+    if hyp < WRIST_NEAR {
+        // each wrist branch's exact q4, moved towards the reference's as far as a tilt of
+        // WRIST_TILT allows (no limit at hyp = 0, where q4 is free); then q5 the tilt that best
+        // points z6 (N = (Rz(t4) RotX(a4))^T M = Rz(t5) RotX(a5) Rz(t6), whose third column is
+        // (s5 sin t5, -s5 cos t5, 0)) and q6 the rest
+        let pull = if hyp > 0.0 {
+            WRIST_TILT * (1.0 / hyp - 1.0 / WRIST_NEAR)
+        } else {
+            f64::INFINITY
+        };
+        let t4_ref = q_ref[3] + g.offsets[3];
+        let x4 = &j[4].mdh; // RotX(alpha_4): row 5
         for sign in [1.0, -1.0] {
-            let t5 = atan2(sign * hyp, c5);
             let k = s5 * sign;
-            let t4 = atan2(k * m[(1, 2)], k * m[(0, 2)]);
-            push(t4, t5);
+            let t4e = atan2(k * m[(1, 2)], k * m[(0, 2)]);
+            let t4 = t4e + wrap(t4_ref - t4e).clamp(-pull, pull);
+            let (s4t, c4t) = t4.sin_cos();
+            // third column of Rz(t4)^T M, then RotX(a4)^T of it
+            let u = [
+                c4t * m[(0, 2)] + s4t * m[(1, 2)],
+                -s4t * m[(0, 2)] + c4t * m[(1, 2)],
+                m[(2, 2)],
+            ];
+            let n02 = u[0];
+            let n12 = x4.cos_alpha * u[1] + x4.sin_alpha * u[2];
+            push(t4, atan2(s5 * n02, -s5 * n12));
         }
     } else {
         // closed form: M[2][0] = s4 sin(t5) cos(t6), M[2][1] = -s4 sin(t5) sin(t6); the flipped

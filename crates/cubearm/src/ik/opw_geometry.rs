@@ -1,8 +1,11 @@
-//! The closed-form IK's geometry, derived from the MDH rows.
+//! The OPW class (Pieper's three-axis wrist on an arm whose joints 2 and 3 are parallel): its
+//! recogniser and the closed form's constants, derived from the MDH rows.
 
-use crate::kinematics::Frame;
-use crate::model::{Joint, DOF};
+use crate::model::{Frame, JointKind, Model};
 use nalgebra::{Matrix3, Vector3};
+
+/// Joints of an OPW arm.
+pub(crate) const OPW_DOF: usize = 6;
 
 /// Constants of the closed-form solution, derived from the six MDH rows (Craig's convention).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -34,7 +37,7 @@ pub struct OpwGeometry {
     /// `d_6`, wrist centre to flange along z_6, m.
     pub d6: f64,
     /// Joint angle offsets, rad.
-    pub offsets: [f64; DOF],
+    pub offsets: [f64; OPW_DOF],
     /// `RotX(alpha_1)`.
     pub x1: Matrix3<f64>,
     /// `RotX(alpha_2) RotX(alpha_3)`: with joint 2 and 3 axes parallel, `RotX(alpha_2) Rz(t3) =
@@ -53,8 +56,32 @@ fn rot_x(s: f64, c: f64) -> Matrix3<f64> {
 }
 
 impl OpwGeometry {
-    /// Derives the geometry, or names the joint (0-based) whose row breaks the class.
-    pub fn from_joints(joints: &[Joint; DOF]) -> Result<Self, (usize, String)> {
+    /// Recognises the class from the geometry (never from a name) and derives the constants,
+    /// or says which joint breaks the class and how (its 0-based index, if one does).
+    pub fn from_model(model: &Model) -> Result<Self, (Option<usize>, String)> {
+        let joints = &model.joints;
+        if joints.len() != OPW_DOF {
+            return Err((
+                None,
+                format!(
+                    "the closed form is for 6 joints, the arm has {}",
+                    joints.len()
+                ),
+            ));
+        }
+        if let Some(i) = joints.iter().position(|j| j.kind != JointKind::Revolute) {
+            return Err((
+                Some(i),
+                "the closed form needs revolute joints, this one is prismatic".into(),
+            ));
+        }
+        Self::from_rows(model).map_err(|(i, m)| (Some(i), m))
+    }
+
+    /// The constants of six revolute rows; the error names the joint (0-based) whose row breaks
+    /// the class.
+    fn from_rows(model: &Model) -> Result<Self, (usize, String)> {
+        let joints = &model.joints;
         let m = |i: usize| &joints[i].mdh;
         let deg = |x: f64| x.to_degrees();
         let right = |i: usize, why: &str| -> Result<f64, (usize, String)> {

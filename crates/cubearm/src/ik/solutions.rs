@@ -1,0 +1,128 @@
+//! A list of IK solutions of one arm: rows of `dof` joint values in one flat buffer.
+
+/// IK solutions, each `dof` joint values (rad or m), stored row after row in one buffer: no
+/// allocation per solution, and a call that reuses the list allocates nothing once it has grown
+/// to the arm's usual count.
+///
+/// # Example
+/// ```
+/// use cubearm::ik::IkSolutions;
+/// let mut s = IkSolutions::new(2);
+/// s.push(&[0.1, 0.2]);
+/// s.push(&[0.3, 0.4]);
+/// assert_eq!(s.len(), 2);
+/// assert_eq!(s.get(1), &[0.3, 0.4]);
+/// assert_eq!(s.iter().map(|q| q[0]).sum::<f64>(), 0.4);
+/// ```
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct IkSolutions {
+    dof: usize,
+    q: Vec<f64>,
+}
+
+impl IkSolutions {
+    /// An empty list for an arm of `dof` joints.
+    pub fn new(dof: usize) -> Self {
+        Self::with_capacity(dof, 0)
+    }
+
+    /// An empty list with room for `n` solutions.
+    pub fn with_capacity(dof: usize, n: usize) -> Self {
+        IkSolutions {
+            dof,
+            q: Vec::with_capacity(n * dof),
+        }
+    }
+
+    /// Joints per solution.
+    pub fn dof(&self) -> usize {
+        self.dof
+    }
+
+    /// Number of solutions.
+    pub fn len(&self) -> usize {
+        self.q.len().checked_div(self.dof).unwrap_or(0)
+    }
+
+    /// Whether there is no solution.
+    pub fn is_empty(&self) -> bool {
+        self.q.is_empty()
+    }
+
+    /// Solution `i`.
+    ///
+    /// # Panics
+    /// If `i >= len()`.
+    pub fn get(&self, i: usize) -> &[f64] {
+        &self.q[i * self.dof..(i + 1) * self.dof]
+    }
+
+    /// The solutions in order.
+    pub fn iter(&self) -> std::slice::ChunksExact<'_, f64> {
+        self.q.chunks_exact(self.dof.max(1))
+    }
+
+    /// Every solution's values, row after row (`len() * dof()` numbers).
+    pub fn as_flat(&self) -> &[f64] {
+        &self.q
+    }
+
+    /// Removes every solution and sets the joint count (keeps the buffer).
+    pub fn reset(&mut self, dof: usize) {
+        self.dof = dof;
+        self.q.clear();
+    }
+
+    /// Removes every solution (keeps the buffer and the joint count).
+    pub fn clear(&mut self) {
+        self.q.clear();
+    }
+
+    /// Appends a solution.
+    ///
+    /// # Panics
+    /// If `q.len() != dof()`.
+    pub fn push(&mut self, q: &[f64]) {
+        crate::model::check_len("IkSolutions::push: q", self.dof, q.len());
+        self.q.extend_from_slice(q);
+    }
+
+    /// Removes solution `i`, moving the last one into its place.
+    pub fn swap_remove(&mut self, i: usize) {
+        let n = self.len();
+        assert!(i < n, "swap_remove: index {i} of {n} solutions");
+        let d = self.dof;
+        if i + 1 < n {
+            let (head, tail) = self.q.split_at_mut((n - 1) * d);
+            head[i * d..(i + 1) * d].copy_from_slice(tail);
+        }
+        self.q.truncate((n - 1) * d);
+    }
+}
+
+impl<'a> IntoIterator for &'a IkSolutions {
+    type Item = &'a [f64];
+    type IntoIter = std::slice::ChunksExact<'a, f64>;
+    fn into_iter(self) -> Self::IntoIter {
+        self.iter()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn swap_remove_keeps_the_others() {
+        let mut s = IkSolutions::new(3);
+        for k in 0..4 {
+            let v = k as f64;
+            s.push(&[v, v + 0.1, v + 0.2]);
+        }
+        s.swap_remove(1);
+        assert_eq!(s.len(), 3);
+        assert_eq!(s.get(1), &[3.0, 3.1, 3.2]);
+        s.swap_remove(2);
+        assert_eq!(s.as_flat(), &[0.0, 0.1, 0.2, 3.0, 3.1, 3.2]);
+    }
+}
