@@ -12,8 +12,10 @@ fn benches(c: &mut Criterion) {
     let qdd = [1.0, 2.0, -1.5, 0.5, 3.0, -2.0];
     let pose = kinematics::fk(&r, &q);
     c.bench_function("fk", |b| b.iter(|| kinematics::fk(&r, black_box(&q))));
+    // into a stack buffer (`jacobian` returns a heap Matrix6xX for convenience)
+    let mut jac = [0.0; 36];
     c.bench_function("jacobian", |b| {
-        b.iter(|| kinematics::jacobian(&r, black_box(&q)))
+        b.iter(|| kinematics::jacobian_into(&r, black_box(&q), &mut jac))
     });
     let mut out = ik::IkSolutions::with_capacity(6, 16);
     c.bench_function("ik_all_solutions", |b| {

@@ -20,40 +20,40 @@
 //!
 //! A prismatic joint's variable adds to `d` (lane-varying in the offset crosses) and adds
 //! `2 w x qd z + qdd z` to the link's acceleration; its generalised force is the link force's z.
-//! Per-joint scratch lives in fixed arrays of [`MAX_DOF`] entries: no allocation per call.
+//! The kernels are const-generic over the joint count and dispatched on the robot's (see
+//! `model::with_dof`): per-joint values live in exact-size arrays on the stack, no allocation
+//! per call.
 
-use super::constants::DynamicsModel;
+use super::constants::{DynamicsModel, RneaJoint};
 use super::lanes::{F64x4, Real, V3};
 use super::sincos::sin_cos4;
-use crate::model::{check_len, JointVec, MAX_DOF};
+use crate::model::{check_len, with_dof, JointVec, MAX_DOF};
 use crate::robot::Robot;
 
-/// The torques (N m, or N for prismatic joints) without friction, for `sc[i] = (sin, cos)` of
-/// joint `i`'s angle (offset included), `q` (the joint values, read for prismatic joints), `qd`,
-/// `qdd`, and `vd0` the base's linear acceleration (`-gravity`, or zero), m/s^2, into `tau`.
-/// Inlined into each caller so that it is compiled for the caller's number type and target
-/// features.
+/// The torques (N m, or N for prismatic joints) without friction of an arm of `N` joints, for
+/// `sc[i] = (sin, cos)` of joint `i`'s angle (offset included), `q` (the joint values, read for
+/// prismatic joints), `qd`, `qdd`, and `vd0` the base's linear acceleration (`-gravity`, or
+/// zero), m/s^2. Inlined into each caller so that it is compiled for the caller's number type,
+/// joint count and target features.
 #[inline(always)]
-fn recursion<S: Real>(
+fn recursion<S: Real, const N: usize>(
     m: &DynamicsModel,
-    sc: &[(S, S); MAX_DOF],
-    q: &[S; MAX_DOF],
-    qd: &[S; MAX_DOF],
-    qdd: &[S; MAX_DOF],
+    sc: &[(S, S); N],
+    q: &[S; N],
+    qd: &[S; N],
+    qdd: &[S; N],
     vd0: [f64; 3],
-    tau: &mut [S; MAX_DOF],
-) {
-    let n = m.joints.len();
-    assert!((1..=MAX_DOF).contains(&n));
+) -> [S; N] {
+    let joints: &[RneaJoint; N] = m.joints[..N].try_into().expect("N joints");
     let zero = S::splat(0.0);
-    let j = &m.joints[0];
+    let j = &joints[0];
     let (s, c) = sc[0];
     let ga = [
         vd0[0],
         vd0[1] * j.ca + vd0[2] * j.sa,
         vd0[2] * j.ca - vd0[1] * j.sa,
     ];
-    let mut force = [V3::new(zero, zero, zero); MAX_DOF];
+    let mut force = [V3::new(zero, zero, zero); N];
     let mut moment = force;
     let (mut w, mut wd, mut vd);
     if j.prismatic {
@@ -72,8 +72,8 @@ fn recursion<S: Real>(
         vd = V3::<S>::splat(ga).rot_z_t(s, c);
         moment[0].z = qdd[0] * j.io[2] + (vd.y * j.mc[0] - vd.x * j.mc[1]);
     }
-    for i in 1..n {
-        let j = &m.joints[i];
+    for i in 1..N {
+        let j = &joints[i];
         let (s, c) = sc[i];
         // the parent's motion in the frame rotated by alpha, where p = (a, 0, d)
         let wa = w.rot_x_t(j.sa, j.ca);
@@ -113,14 +113,15 @@ fn recursion<S: Real>(
             .add(w.cross(w.sym_mul(&j.io)))
             .add(vd.c_cross(j.mc));
     }
-    let mut f = force[n - 1];
-    let mut nm = moment[n - 1];
-    tau[n - 1] = if m.joints[n - 1].prismatic { f.z } else { nm.z };
-    for i in (0..n - 1).rev() {
+    let mut tau = [zero; N];
+    let mut f = force[N - 1];
+    let mut nm = moment[N - 1];
+    tau[N - 1] = if joints[N - 1].prismatic { f.z } else { nm.z };
+    for i in (0..N - 1).rev() {
         // the child's force and moment brought into frame i: RotZ(theta) first, the offset
         // (a, 0, d) crossed in between, RotX(alpha) last; for a revolute i = 0 only n.z is live
         // (the compiler drops the rest)
-        let j = &m.joints[i + 1];
+        let j = &joints[i + 1];
         let (s, c) = sc[i + 1];
         let g = f.rot_z(s, c);
         let h = if j.prismatic {
@@ -131,26 +132,29 @@ fn recursion<S: Real>(
         };
         f = g.rot_x(j.sa, j.ca).add(force[i]);
         nm = h.rot_x(j.sa, j.ca).add(moment[i]);
-        tau[i] = if m.joints[i].prismatic { f.z } else { nm.z };
+        tau[i] = if joints[i].prismatic { f.z } else { nm.z };
     }
+    tau
 }
 
 /// `(sin, cos)` of each joint's angle (offset included; a prismatic joint's is its offset),
 /// four at a time.
 #[inline(always)]
-fn angles(m: &DynamicsModel, q: &[f64]) -> [(f64, f64); MAX_DOF] {
+fn angles<const N: usize>(m: &DynamicsModel, q: &[f64; N]) -> [(f64, f64); N] {
+    let joints: &[RneaJoint; N] = m.joints[..N].try_into().expect("N joints");
     let mut x = [0.0; MAX_DOF];
-    for (i, j) in m.joints.iter().enumerate() {
+    for i in 0..N {
+        let j = &joints[i];
         x[i] = if j.prismatic {
             j.theta_offset
         } else {
             j.theta_offset + q[i]
         };
     }
-    let mut sc = [(0.0, 0.0); MAX_DOF];
-    for k in (0..m.joints.len()).step_by(4) {
+    let mut sc = [(0.0, 0.0); N];
+    for k in (0..N).step_by(4) {
         let (s, c) = sin_cos4([x[k], x[k + 1], x[k + 2], x[k + 3]]);
-        for l in 0..4 {
+        for l in 0..4.min(N - k) {
             sc[k + l] = (s[l], c[l]);
         }
     }
@@ -176,12 +180,13 @@ pub(super) fn add_friction(m: &DynamicsModel, qd: &[f64], tau: &mut [f64]) {
     }
 }
 
-/// A joint-indexed array of the first `n` values of `x` (zero beyond).
+/// [`add_friction`] for an arm of `N` joints.
 #[inline(always)]
-fn padded(x: &[f64]) -> [f64; MAX_DOF] {
-    let mut a = [0.0; MAX_DOF];
-    a[..x.len()].copy_from_slice(x);
-    a
+fn add_friction_n<const N: usize>(m: &DynamicsModel, qd: &[f64; N], tau: &mut [f64; N]) {
+    let fr: &[crate::model::Friction; N] = m.friction[..N].try_into().expect("N joints");
+    for i in 0..N {
+        tau[i] += fr[i].viscous * qd[i] + fr[i].coulomb * sign(qd[i]);
+    }
 }
 
 #[inline(always)]
@@ -214,21 +219,35 @@ pub fn rnea_with(
     with_friction: bool,
 ) -> JointVec {
     check_state(robot, q, qd, qdd);
-    let mut tau = [0.0; MAX_DOF];
+    let m = &robot.dynamics;
+    let mut out = JointVec::new_const();
+    with_dof!(robot.dof(), N => {
+        let (q, qd, qdd): (&[f64; N], &[f64; N], &[f64; N]) =
+            (q.try_into().unwrap(), qd.try_into().unwrap(), qdd.try_into().unwrap());
+        let mut t = single_dispatch::<N>(m, q, qd, qdd, with_gravity);
+        if with_friction {
+            add_friction_n(m, qd, &mut t);
+        }
+        out.try_extend_from_slice(&t).expect("N <= MAX_DOF");
+    });
+    out
+}
+
+/// [`single`], in its AVX2 copy when the CPU has AVX2.
+#[inline(always)]
+fn single_dispatch<const N: usize>(
+    m: &DynamicsModel,
+    q: &[f64; N],
+    qd: &[f64; N],
+    qdd: &[f64; N],
+    with_gravity: bool,
+) -> [f64; N] {
     #[cfg(target_arch = "x86_64")]
     if std::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU has AVX2, checked just above.
-        unsafe { single_avx2(&robot.dynamics, q, qd, qdd, with_gravity, &mut tau) };
-    } else {
-        single(&robot.dynamics, q, qd, qdd, with_gravity, &mut tau);
+        return unsafe { single_avx2::<N>(m, q, qd, qdd, with_gravity) };
     }
-    #[cfg(not(target_arch = "x86_64"))]
-    single(&robot.dynamics, q, qd, qdd, with_gravity, &mut tau);
-    let n = robot.dof();
-    if with_friction {
-        add_friction(&robot.dynamics, qd, &mut tau[..n]);
-    }
-    tau[..n].iter().copied().collect()
+    single::<N>(m, q, qd, qdd, with_gravity)
 }
 
 /// [`single`] compiled for AVX2: its three-operand instructions spare the register copies that
@@ -238,36 +257,33 @@ pub fn rnea_with(
 /// The CPU must support AVX2.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn single_avx2(
+unsafe fn single_avx2<const N: usize>(
     m: &DynamicsModel,
-    q: &[f64],
-    qd: &[f64],
-    qdd: &[f64],
+    q: &[f64; N],
+    qd: &[f64; N],
+    qdd: &[f64; N],
     with_gravity: bool,
-    tau: &mut [f64; MAX_DOF],
-) {
-    single(m, q, qd, qdd, with_gravity, tau)
+) -> [f64; N] {
+    single::<N>(m, q, qd, qdd, with_gravity)
 }
 
 /// One state's torques without friction (N m or N), see [`rnea_with`].
 #[inline(always)]
-fn single(
+fn single<const N: usize>(
     m: &DynamicsModel,
-    q: &[f64],
-    qd: &[f64],
-    qdd: &[f64],
+    q: &[f64; N],
+    qd: &[f64; N],
+    qdd: &[f64; N],
     with_gravity: bool,
-    tau: &mut [f64; MAX_DOF],
-) {
-    recursion(
+) -> [f64; N] {
+    recursion::<f64, N>(
         m,
         &angles(m, q),
-        &padded(q),
-        &padded(qd),
-        &padded(qdd),
+        q,
+        qd,
+        qdd,
         base_acceleration(m, with_gravity),
-        tau,
-    );
+    )
 }
 
 /// Inverse dynamics of many states: [`rnea_with`] for each row of the row-major `(n, dof)`
@@ -309,20 +325,32 @@ pub fn rnea_batch_with(
         tau.len()
     );
     let m = &robot.dynamics;
-    #[cfg(target_arch = "x86_64")]
-    if std::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU has AVX2, checked just above.
-        unsafe { batch_avx2(m, q, qd, qdd, with_gravity, tau) };
-    } else {
-        batch(m, q, qd, qdd, with_gravity, tau);
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    batch(m, q, qd, qdd, with_gravity, tau);
+    with_dof!(dof, N => {
+        batch_dispatch::<N>(m, q, qd, qdd, with_gravity, tau)
+    });
     if with_friction {
         for (t, v) in tau.chunks_exact_mut(dof).zip(qd.chunks_exact(dof)) {
             add_friction(m, v, t);
         }
     }
+}
+
+/// [`batch`], in its AVX2 copy when the CPU has AVX2.
+#[inline(always)]
+fn batch_dispatch<const N: usize>(
+    m: &DynamicsModel,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+    with_gravity: bool,
+    tau: &mut [f64],
+) {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2, checked just above.
+        return unsafe { batch_avx2::<N>(m, q, qd, qdd, with_gravity, tau) };
+    }
+    batch::<N>(m, q, qd, qdd, with_gravity, tau)
 }
 
 /// [`batch`] compiled for AVX2: one instruction per [`F64x4`] operation instead of two.
@@ -331,7 +359,7 @@ pub fn rnea_batch_with(
 /// The CPU must support AVX2.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn batch_avx2(
+unsafe fn batch_avx2<const N: usize>(
     m: &DynamicsModel,
     q: &[f64],
     qd: &[f64],
@@ -339,12 +367,12 @@ unsafe fn batch_avx2(
     with_gravity: bool,
     tau: &mut [f64],
 ) {
-    batch(m, q, qd, qdd, with_gravity, tau)
+    batch::<N>(m, q, qd, qdd, with_gravity, tau)
 }
 
 /// The torques without friction of every row, four rows at a time, the last `n % 4` one by one.
 #[inline(always)]
-fn batch(
+fn batch<const N: usize>(
     m: &DynamicsModel,
     q: &[f64],
     qd: &[f64],
@@ -353,8 +381,7 @@ fn batch(
     tau: &mut [f64],
 ) {
     const L: usize = 4;
-    let dof = m.dof();
-    let block = L * dof;
+    let block = L * N;
     let vd0 = base_acceleration(m, with_gravity);
     let blocks = q.len() / block * block;
     let (q4, q1) = q.split_at(blocks);
@@ -368,44 +395,44 @@ fn batch(
         .zip(qdd4.chunks_exact(block))
         .zip(t4.chunks_exact_mut(block))
     {
-        // transpose the 4 x dof block: lane l of joint i is row l's element i (plain loops: the
+        // transpose the 4 x N block: lane l of joint i is row l's element i (plain loops: the
         // closures of array::from_fn were not inlined into the AVX2 copy)
-        let mut sc = [(zero, zero); MAX_DOF];
-        let mut qv = [zero; MAX_DOF];
-        let mut qdv = [zero; MAX_DOF];
-        let mut qddv = [zero; MAX_DOF];
-        for (i, j) in m.joints.iter().enumerate() {
+        let joints: &[RneaJoint; N] = m.joints[..N].try_into().expect("N joints");
+        let mut sc = [(zero, zero); N];
+        let mut qv = [zero; N];
+        let mut qdv = [zero; N];
+        let mut qddv = [zero; N];
+        for i in 0..N {
+            let j = &joints[i];
             let mut x = [0.0; L];
             for l in 0..L {
-                qv[i].0[l] = q[l * dof + i];
+                qv[i].0[l] = q[l * N + i];
                 x[l] = if j.prismatic {
                     j.theta_offset
                 } else {
-                    j.theta_offset + q[l * dof + i]
+                    j.theta_offset + q[l * N + i]
                 };
-                qdv[i].0[l] = qd[l * dof + i];
-                qddv[i].0[l] = qdd[l * dof + i];
+                qdv[i].0[l] = qd[l * N + i];
+                qddv[i].0[l] = qdd[l * N + i];
             }
             let (s, c) = sin_cos4(x);
             sc[i] = (F64x4(s), F64x4(c));
         }
-        let mut out = [zero; MAX_DOF];
-        recursion(m, &sc, &qv, &qdv, &qddv, vd0, &mut out);
-        for i in 0..dof {
+        let out = recursion::<F64x4, N>(m, &sc, &qv, &qdv, &qddv, vd0);
+        for i in 0..N {
             for l in 0..L {
-                t[l * dof + i] = out[i].0[l];
+                t[l * N + i] = out[i].0[l];
             }
         }
     }
     for (((q, qd), qdd), t) in q1
-        .chunks_exact(dof)
-        .zip(qd1.chunks_exact(dof))
-        .zip(qdd1.chunks_exact(dof))
-        .zip(t1.chunks_exact_mut(dof))
+        .chunks_exact(N)
+        .zip(qd1.chunks_exact(N))
+        .zip(qdd1.chunks_exact(N))
+        .zip(t1.chunks_exact_mut(N))
     {
-        let mut out = [0.0; MAX_DOF];
-        single(m, q, qd, qdd, with_gravity, &mut out);
-        t.copy_from_slice(&out[..dof]);
+        let row = |a: &[f64]| -> [f64; N] { a.try_into().expect("a row") };
+        t.copy_from_slice(&single::<N>(m, &row(q), &row(qd), &row(qdd), with_gravity));
     }
 }
 
@@ -499,16 +526,15 @@ mod tests {
         let (q, rest) = x.split_at(n * dof);
         let (qd, qdd) = rest.split_at(n * dof);
         let mut base = vec![0.0; n * dof];
-        batch(&r.dynamics, q, qd, qdd, true, &mut base);
+        batch::<6>(&r.dynamics, q, qd, qdd, true, &mut base);
         let mut public = vec![0.0; n * dof];
         rnea_batch_with(&r, q, qd, qdd, true, false, &mut public);
         assert_eq!(base, public);
         for k in 0..n {
-            let row = |a: &[f64]| a[k * dof..(k + 1) * dof].to_vec();
-            let mut one = [0.0; MAX_DOF];
-            single(&r.dynamics, &row(q), &row(qd), &row(qdd), true, &mut one);
+            let row = |a: &[f64]| -> [f64; 6] { a[k * dof..(k + 1) * dof].try_into().unwrap() };
+            let one = single::<6>(&r.dynamics, &row(q), &row(qd), &row(qdd), true);
             assert_eq!(
-                one[..dof],
+                one[..],
                 rnea_with(&r, &row(q), &row(qd), &row(qdd), true, false)[..]
             );
             assert_eq!(

@@ -1,6 +1,7 @@
 //! The OPW class (Pieper's three-axis wrist on an arm whose joints 2 and 3 are parallel): its
 //! recogniser and the closed form's constants, derived from the MDH rows.
 
+use super::select::Ranges;
 use crate::model::{Frame, JointKind, Model};
 use nalgebra::{Matrix3, Vector3};
 
@@ -47,6 +48,8 @@ pub struct OpwGeometry {
     pub a3: f64,
     /// `sin(alpha_3) d_4`, m.
     pub sd4: f64,
+    /// The joints' position ranges, for the limit filter.
+    pub(crate) ranges: Ranges<OPW_DOF>,
 }
 
 const TOL: f64 = 1e-9;
@@ -155,6 +158,7 @@ impl OpwGeometry {
             x23: rot_x(m(2).sin_alpha, m(2).cos_alpha) * rot_x(m(3).sin_alpha, m(3).cos_alpha),
             a3,
             sd4: s3 * d4,
+            ranges: Ranges::of(model),
         })
     }
 }

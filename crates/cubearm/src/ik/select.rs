@@ -3,8 +3,9 @@
 
 use super::{IkSolutions, IkStatus};
 use crate::error::{Error, Result};
-use crate::model::{check_len, Frame, JointKind, JointVec, Model, MAX_DOF};
+use crate::model::{check_len, with_dof, Frame, JointKind, JointVec, Model, MAX_DOF};
 use crate::robot::Robot;
+use arrayvec::ArrayVec;
 use std::f64::consts::{PI, TAU};
 
 /// Tolerance on the joint limits, rad: a solution this close outside is clamped onto the limit.
@@ -12,64 +13,128 @@ const LIMIT_TOL: f64 = 1e-10;
 /// Two solutions closer than this (max abs difference, rad) are the same.
 const SAME: f64 = 1e-9;
 
-/// The raw solutions of a solver (any joint values of revolute joints, before the limits)
-/// filtered into `out`: every representation `q + 2 pi k` of each revolute joint that fits its
-/// limits (so an arm whose ranges exceed 2 pi can have more solutions than branches; a
-/// continuous joint keeps its raw angle), duplicates dropped. The shared last step of every IK
-/// class.
-///
-/// # Returns
-/// [`IkStatus::Solved`] with the count, or [`IkStatus::OutsideLimits`] naming the joint that
-/// the closest raw solution misses.
-pub(crate) fn filter_into<'a>(
-    model: &Model,
-    raw: impl Iterator<Item = &'a [f64]>,
-    out: &mut IkSolutions,
-) -> IkStatus {
-    let n = model.dof();
-    let mut lo = [0.0; MAX_DOF];
-    let mut hi = [0.0; MAX_DOF];
-    let mut shifts = [false; MAX_DOF];
-    for (j, joint) in model.joints.iter().enumerate() {
-        (lo[j], hi[j]) = (joint.limits.q_min, joint.limits.q_max);
-        shifts[j] = joint.kind == JointKind::Revolute && !joint.limits.is_continuous();
+/// Position ranges of the joints as the limit filter reads them, built once per solver.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Ranges<const N: usize> {
+    /// Lower and upper limits (rad or m).
+    lo: [f64; N],
+    hi: [f64; N],
+    /// Whether `2 pi` shifts apply (revolute joints with limits).
+    shift: [bool; N],
+}
+
+impl<const N: usize> Ranges<N> {
+    /// The ranges of `model`'s first `N` joints (all of them for an `N`-joint arm).
+    pub(crate) fn of(model: &Model) -> Self {
+        let mut r = Ranges {
+            lo: [0.0; N],
+            hi: [0.0; N],
+            shift: [false; N],
+        };
+        for (j, joint) in model.joints[..N].iter().enumerate() {
+            (r.lo[j], r.hi[j]) = (joint.limits.q_min, joint.limits.q_max);
+            r.shift[j] = joint.kind == JointKind::Revolute && !joint.limits.is_continuous();
+        }
+        r
     }
-    let (lo, hi, shifts) = (&lo[..n], &hi[..n], &shifts[..n]);
-    // worst limit excess per branch, to explain an empty result
-    let mut worst: Option<(f64, usize, f64)> = None;
-    let mut count = 0;
-    for q in raw {
-        count += 1;
+}
+
+/// The limit filter over one call's raw solutions: every representation `q + 2 pi k` of each
+/// revolute joint that fits its limits (so an arm whose ranges exceed 2 pi can have more
+/// solutions than branches; a continuous joint keeps its raw angle), duplicates dropped, and for
+/// an empty result the joint that the closest raw solution misses. The shared last step of every
+/// IK class; const-generic over the joint count (6 for the OPW class: a runtime-bound loop here
+/// was a fifth of an OPW call).
+pub(crate) struct Filter<'r, const N: usize> {
+    ranges: &'r Ranges<N>,
+    /// Raw solutions seen.
+    count: usize,
+    /// The first raw solutions without a representation, to name the limit they miss should
+    /// none fit (measured only then: the distances cost a sixth of an OPW call).
+    failed: ArrayVec<[f64; N], 16>,
+}
+
+impl<'r, const N: usize> Filter<'r, N> {
+    /// A filter over `ranges` whose results go to `out` (emptied first).
+    pub(crate) fn new(ranges: &'r Ranges<N>, out: &mut IkSolutions) -> Self {
+        out.clear();
+        Filter {
+            ranges,
+            count: 0,
+            failed: ArrayVec::new(),
+        }
+    }
+
+    /// Adds the representations of one raw solution within the limits to `out`.
+    #[inline]
+    pub(crate) fn add(&mut self, q: &[f64; N], out: &mut IkSolutions) {
+        self.count += 1;
         let before = out.len();
-        representations(q, lo, hi, shifts, out);
+        representations(q, self.ranges, out);
         if out.len() == before {
-            for j in 0..n {
-                let excess = distance_to_range(q[j], lo[j], hi[j], shifts[j]);
+            let _ = self.failed.try_push(*q);
+        }
+    }
+
+    /// Drops duplicates and says how many solutions are left, or why there is none.
+    ///
+    /// # Returns
+    /// [`IkStatus::Solved`] with the count, or [`IkStatus::OutsideLimits`] naming the joint that
+    /// the closest raw solution misses.
+    pub(crate) fn finish(self, model: &Model, out: &mut IkSolutions) -> IkStatus {
+        dedupe::<N>(out);
+        if !out.is_empty() {
+            return IkStatus::Solved(out.len());
+        }
+        let r = self.ranges;
+        // the smallest limit excess of a raw solution: (excess, joint, value)
+        let mut worst: Option<(f64, usize, f64)> = None;
+        for q in &self.failed {
+            for (j, &v) in q.iter().enumerate() {
+                let excess = distance_to_range(v, r.lo[j], r.hi[j], r.shift[j]);
                 if excess > LIMIT_TOL && worst.is_none_or(|(e, _, _)| excess < e) {
-                    worst = Some((excess, j, q[j]));
+                    worst = Some((excess, j, v));
                 }
             }
         }
-    }
-    dedupe(out);
-    if out.is_empty() {
         let (excess, j, v) = worst.unwrap_or((0.0, 0, 0.0));
         let joint = &model.joints[j];
         let (k, unit) = match joint.kind {
             JointKind::Revolute => (180.0 / PI, "deg"),
             JointKind::Prismatic => (1.0, "m"),
         };
-        return IkStatus::OutsideLimits(format!(
-            "{count} solutions, none within the limits; the closest misses joint {} ({}) at {:.3} {unit} by {:.3} {unit} (limits {:.1} to {:.1} {unit})",
+        IkStatus::OutsideLimits(format!(
+            "{} solutions, none within the limits; the closest misses joint {} ({}) at {:.3} {unit} by {:.3} {unit} (limits {:.1} to {:.1} {unit})",
+            self.count,
             j + 1,
             joint.name,
             v * k,
             excess * k,
-            lo[j] * k,
-            hi[j] * k
-        ));
+            r.lo[j] * k,
+            r.hi[j] * k
+        ))
     }
-    IkStatus::Solved(out.len())
+}
+
+/// [`Filter`] for raw solutions of any arm given as slices of its dof (for solvers whose joint
+/// count is not known at compile time): the ranges are built for the call.
+///
+/// # Panics
+/// If a raw solution does not have the model's dof.
+#[allow(dead_code)] // the entry point of the classes to come (three-parallel, numerical)
+pub(crate) fn filter_into<'a>(
+    model: &Model,
+    raw: impl Iterator<Item = &'a [f64]>,
+    out: &mut IkSolutions,
+) -> IkStatus {
+    with_dof!(model.dof(), N => {
+        let ranges = Ranges::<N>::of(model);
+        let mut f = Filter::new(&ranges, out);
+        for q in raw {
+            f.add(q.try_into().expect("a raw solution of the model's dof"), out);
+        }
+        f.finish(model, out)
+    })
 }
 
 /// How far a joint value (any representation of a revolute one when `shift`) is outside
@@ -91,18 +156,19 @@ fn distance_to_range(v: f64, lo: f64, hi: f64, shift: bool) -> f64 {
     best
 }
 
-/// Pushes every combination of 2 pi shifts of `raw` that lies within the limits (joints with
-/// `shift` false are kept as they are if within their limits).
-fn representations(raw: &[f64], lo: &[f64], hi: &[f64], shift: &[bool], out: &mut IkSolutions) {
-    let n = raw.len();
+/// Pushes every combination of 2 pi shifts of `raw` that lies within the limits (joints without
+/// `shift` are kept as they are if within their limits).
+#[inline]
+fn representations<const N: usize>(raw: &[f64; N], r: &Ranges<N>, out: &mut IkSolutions) {
+    let (lo, hi, shift) = (&r.lo, &r.hi, &r.shift);
     // Common case first: one shift per joint (every range of the paper's arm is at most 2 pi
     // wide), without the option table; this runs for each of the up to 8 branches per call.
-    let mut first = [0.0; MAX_DOF];
+    let mut first = [0.0; N];
     let mut several = false;
-    for j in 0..n {
+    for j in 0..N {
         let (a, b) = (lo[j] - LIMIT_TOL, hi[j] + LIMIT_TOL);
         let x = if shift[j] {
-            raw[j] + TAU * first_shift(a, raw[j]) as f64
+            lowest_at_or_above(a, raw[j])
         } else {
             raw[j]
         };
@@ -113,33 +179,33 @@ fn representations(raw: &[f64], lo: &[f64], hi: &[f64], shift: &[bool], out: &mu
         several |= shift[j] && x + TAU <= b;
     }
     if !several {
-        out.push(&first[..n]);
+        out.push_fixed(&first);
         return;
     }
-    let mut options = [[0.0; 4]; MAX_DOF];
-    let mut counts = [1usize; MAX_DOF];
-    for j in 0..n {
+    let mut options = [[0.0; 4]; N];
+    let mut counts = [1usize; N];
+    for j in 0..N {
         options[j][0] = first[j];
         if !shift[j] {
             continue;
         }
         let b = hi[j] + LIMIT_TOL;
-        let mut x = raw[j] + TAU * (first_shift(lo[j] - LIMIT_TOL, raw[j]) + 1) as f64;
+        let mut x = lowest_at_or_above(lo[j] - LIMIT_TOL, raw[j]) + TAU;
         while x <= b && counts[j] < 4 {
             options[j][counts[j]] = clamp(x, lo[j], hi[j]);
             counts[j] += 1;
             x += TAU;
         }
     }
-    let mut idx = [0usize; MAX_DOF];
-    let mut q = [0.0; MAX_DOF];
+    let mut idx = [0usize; N];
+    let mut q = [0.0; N];
     loop {
-        for j in 0..n {
+        for j in 0..N {
             q[j] = options[j][idx[j]];
         }
-        out.push(&q[..n]);
+        out.push_fixed(&q);
         let mut j = 0;
-        while j < n {
+        while j < N {
             idx[j] += 1;
             if idx[j] < counts[j] {
                 break;
@@ -147,23 +213,29 @@ fn representations(raw: &[f64], lo: &[f64], hi: &[f64], shift: &[bool], out: &mu
             idx[j] = 0;
             j += 1;
         }
-        if j == n {
+        if j == N {
             return;
         }
     }
 }
 
-/// The smallest k with `v + 2 pi k >= a`: ceil by truncation (ceil and floor are library calls
-/// on baseline x86-64).
+/// The smallest `v + 2 pi k >= a` (k an integer). Solvers return angles in (-pi, pi] and limits
+/// are within 4 pi, so one or two steps of 2 pi find it without the division (and ceil) of the
+/// closed form, which had been a fifth of the filter's time; far values take the closed form.
 #[inline]
-fn first_shift(a: f64, v: f64) -> i64 {
-    let t = (a - v) / TAU;
-    let k = t as i64;
-    if (k as f64) < t {
-        k + 1
-    } else {
-        k
+fn lowest_at_or_above(a: f64, v: f64) -> f64 {
+    if (v - a).abs() > 4.0 * TAU {
+        let t = ((a - v) / TAU).ceil();
+        return v + TAU * t;
     }
+    let mut x = v;
+    while x < a {
+        x += TAU;
+    }
+    while x - TAU >= a {
+        x -= TAU;
+    }
+    x
 }
 
 /// `x` clamped onto `[lo, hi]` (finite inputs: no NaN handling needed).
@@ -181,8 +253,9 @@ fn clamp(x: f64, lo: f64, hi: f64) -> f64 {
 /// Whether two solutions are the same; distinct branches differ already in q1 (shoulder), q3
 /// (elbow) or q4 (wrist), so the early exit usually comes at the first or second joint.
 #[inline]
-fn same(a: &[f64], b: &[f64]) -> bool {
-    for j in 0..a.len() {
+fn same<const N: usize>(a: &[f64], b: &[f64]) -> bool {
+    let (a, b) = (&a[..N], &b[..N]);
+    for j in 0..N {
         if (a[j] - b[j]).abs() >= SAME {
             return false;
         }
@@ -190,10 +263,12 @@ fn same(a: &[f64], b: &[f64]) -> bool {
     true
 }
 
-fn dedupe(out: &mut IkSolutions) {
+fn dedupe<const N: usize>(out: &mut IkSolutions) {
     let mut i = 1;
     while i < out.len() {
-        if (0..i).any(|k| same(out.get(k), out.get(i))) {
+        let rows = out.as_flat();
+        let qi = &rows[i * N..(i + 1) * N];
+        if (0..i).any(|k| same::<N>(&rows[k * N..(k + 1) * N], qi)) {
             out.swap_remove(i);
         } else {
             i += 1;

@@ -17,6 +17,8 @@
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct IkSolutions {
     dof: usize,
+    /// Number of solutions (kept, not divided out: `len` is read in the filter's loops).
+    len: usize,
     q: Vec<f64>,
 }
 
@@ -30,6 +32,7 @@ impl IkSolutions {
     pub fn with_capacity(dof: usize, n: usize) -> Self {
         IkSolutions {
             dof,
+            len: 0,
             q: Vec::with_capacity(n * dof),
         }
     }
@@ -41,12 +44,12 @@ impl IkSolutions {
 
     /// Number of solutions.
     pub fn len(&self) -> usize {
-        self.q.len().checked_div(self.dof).unwrap_or(0)
+        self.len
     }
 
     /// Whether there is no solution.
     pub fn is_empty(&self) -> bool {
-        self.q.is_empty()
+        self.len == 0
     }
 
     /// Solution `i`.
@@ -70,12 +73,13 @@ impl IkSolutions {
     /// Removes every solution and sets the joint count (keeps the buffer).
     pub fn reset(&mut self, dof: usize) {
         self.dof = dof;
-        self.q.clear();
+        self.clear();
     }
 
     /// Removes every solution (keeps the buffer and the joint count).
     pub fn clear(&mut self) {
         self.q.clear();
+        self.len = 0;
     }
 
     /// Appends a solution.
@@ -85,6 +89,16 @@ impl IkSolutions {
     pub fn push(&mut self, q: &[f64]) {
         crate::model::check_len("IkSolutions::push: q", self.dof, q.len());
         self.q.extend_from_slice(q);
+        self.len += 1;
+    }
+
+    /// Appends a solution of a known joint count (the filter's: a fixed-size copy instead of a
+    /// call to memcpy).
+    #[inline]
+    pub(crate) fn push_fixed<const N: usize>(&mut self, q: &[f64; N]) {
+        debug_assert_eq!(N, self.dof);
+        self.q.extend_from_slice(q);
+        self.len += 1;
     }
 
     /// Removes solution `i`, moving the last one into its place.
@@ -97,6 +111,7 @@ impl IkSolutions {
             head[i * d..(i + 1) * d].copy_from_slice(tail);
         }
         self.q.truncate((n - 1) * d);
+        self.len -= 1;
     }
 }
 

@@ -1,7 +1,7 @@
 //! The IK dispatch: the solver of an arm's class, recognised from its geometry.
 
 use super::opw::{solve_branches, Unreachable};
-use super::select::filter_into;
+use super::select::Filter;
 use super::{IkSolutions, IkStatus, OpwGeometry};
 use crate::model::{Frame, Model};
 
@@ -52,7 +52,8 @@ impl IkSolver {
     /// [`super::ik_into`] for a tool pose in the world frame.
     ///
     /// # Arguments
-    /// * `model` - the arm the solver was built for.
+    /// * `model` - the arm the solver was built for (its geometry and limits are the solver's,
+    ///   taken from that model; this one names the joints in messages).
     /// * `q_ref` - reference joint values (model's dof): the free values at singular poses.
     ///
     /// # Returns
@@ -79,7 +80,11 @@ impl IkSolver {
                         None => "no branch reaches the pose".to_string(),
                     });
                 }
-                filter_into(model, b.q[..b.len].iter().map(|r| &r[..]), out)
+                let mut f = Filter::new(&g.ranges, out);
+                for q in &b.q[..b.len] {
+                    f.add(q, out);
+                }
+                f.finish(model, out)
             }
             IkSolver::Unsupported(why) => IkStatus::Unsupported(why.clone()),
         }

@@ -1,6 +1,6 @@
 //! Forward kinematics over the MDH rows, with the base and tool frames.
 
-use crate::model::{check_len, Frame, JointKind, MdhRow, Model, MAX_DOF};
+use crate::model::{check_len, with_dof, Frame, Joint, JointKind, MdhRow, Model, MAX_DOF};
 use arrayvec::ArrayVec;
 use nalgebra::{Matrix3, Vector3};
 
@@ -24,19 +24,36 @@ pub fn mdh_transform(row: &MdhRow, kind: JointKind, q: f64) -> Frame {
     }
 }
 
+/// The link frames of an arm of `N` joints in the base frame at `q`, into `out` (const-generic
+/// so that the product unrolls; see `model::with_dof`).
+#[inline(always)]
+pub(crate) fn chain<const N: usize>(model: &Model, q: &[f64], out: &mut [Frame]) {
+    let joints: &[Joint; N] = model.joints[..N].try_into().expect("N joints");
+    let q: &[f64; N] = q.try_into().expect("N joint values");
+    let mut acc = mdh_transform(&joints[0].mdh, joints[0].kind, q[0]);
+    out[0] = acc;
+    for i in 1..N {
+        acc = acc.compose(&mdh_transform(&joints[i].mdh, joints[i].kind, q[i]));
+        out[i] = acc;
+    }
+}
+
 /// Poses of the link frames in the **base** frame (MDH frame 0) at `q`, into `out[..dof]`.
 #[inline]
 pub(crate) fn chain_poses_into(model: &Model, q: &[f64], out: &mut [Frame]) {
-    let mut acc: Option<Frame> = None;
-    for (i, j) in model.joints.iter().enumerate() {
-        let t = mdh_transform(&j.mdh, j.kind, q[i]);
-        let f = match &acc {
-            None => t,
-            Some(a) => a.compose(&t),
-        };
-        out[i] = f;
-        acc = Some(f);
+    with_dof!(model.dof(), N => chain::<N>(model, q, out))
+}
+
+/// The flange pose of an arm of `N` joints in the base frame at `q`.
+#[inline(always)]
+fn flange_in_base<const N: usize>(model: &Model, q: &[f64]) -> Frame {
+    let joints: &[Joint; N] = model.joints[..N].try_into().expect("N joints");
+    let q: &[f64; N] = q.try_into().expect("N joint values");
+    let mut acc = mdh_transform(&joints[0].mdh, joints[0].kind, q[0]);
+    for i in 1..N {
+        acc = acc.compose(&mdh_transform(&joints[i].mdh, joints[i].kind, q[i]));
     }
+    acc
 }
 
 /// Poses of the link frames in the **world** frame at `q` (rad or m, the model's dof), into
@@ -70,10 +87,7 @@ pub fn link_poses(model: &Model, q: &[f64]) -> LinkPoses {
 /// If `q` does not have the model's dof.
 pub fn flange_pose(model: &Model, q: &[f64]) -> Frame {
     check_len("flange_pose: q", model.dof(), q.len());
-    let mut f = Frame::identity();
-    for (j, &v) in model.joints.iter().zip(q) {
-        f = f.compose(&mdh_transform(&j.mdh, j.kind, v));
-    }
+    let f = with_dof!(model.dof(), N => flange_in_base::<N>(model, q));
     if model.base.is_identity() {
         f
     } else {

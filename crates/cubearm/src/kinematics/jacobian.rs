@@ -1,7 +1,7 @@
 //! The geometric Jacobian of the tool frame in world axes.
 
-use super::fk::chain_poses_into;
-use crate::model::{check_len, Frame, JointKind, Model, MAX_DOF};
+use super::fk::chain;
+use crate::model::{check_len, with_dof, Frame, JointKind, Model, MAX_DOF};
 use nalgebra::{Matrix6xX, Vector3};
 
 /// Geometric Jacobian of the tool frame at `q` (rad or m) in world axes, into `out`: a 6 x dof
@@ -22,16 +22,24 @@ pub fn jacobian_into(model: &Model, q: &[f64], out: &mut [f64]) {
         "jacobian: out must hold 6 x {n} numbers, got {}",
         out.len()
     );
-    let mut poses = [Frame::identity(); MAX_DOF];
-    chain_poses_into(model, q, &mut poses);
+    with_dof!(n, N => columns::<N>(model, q, out))
+}
+
+/// The Jacobian of an arm of `N` joints (const-generic so that the loops unroll).
+#[inline(always)]
+fn columns<const N: usize>(model: &Model, q: &[f64], out: &mut [f64]) {
+    let out = &mut out[..6 * N];
+    let joints: &[crate::model::Joint; N] = model.joints[..N].try_into().expect("N joints");
+    let mut poses = [Frame::identity(); N];
+    chain::<N>(model, q, &mut poses);
     // the tool origin, in the base frame
-    let flange = poses[n - 1];
+    let flange = poses[N - 1];
     let pe = flange.r * model.tool.p + flange.p;
     let world = model.base.r;
     let rotate = !model.base.is_identity();
-    for (i, (f, j)) in poses.iter().zip(&model.joints).enumerate() {
+    for (i, f) in poses.iter().enumerate() {
         let z: Vector3<f64> = f.r.column(2).into_owned();
-        let (mut v, mut w) = match j.kind {
+        let (mut v, mut w) = match joints[i].kind {
             JointKind::Revolute => (z.cross(&(pe - f.p)), z),
             JointKind::Prismatic => (z, Vector3::zeros()),
         };
@@ -40,8 +48,8 @@ pub fn jacobian_into(model: &Model, q: &[f64], out: &mut [f64]) {
             w = world * w;
         }
         for r in 0..3 {
-            out[r * n + i] = v[r];
-            out[(r + 3) * n + i] = w[r];
+            out[r * N + i] = v[r];
+            out[(r + 3) * N + i] = w[r];
         }
     }
 }

@@ -53,6 +53,90 @@ pub const MAX_DOF: usize = 16;
 /// joints): what the per-configuration functions return. Derefs to `&[f64]`.
 pub type JointVec = arrayvec::ArrayVec<f64, MAX_DOF>;
 
+/// Evaluates `$body` with a `const $N: usize` equal to the runtime joint count `$n` (1 to
+/// [`MAX_DOF`]): the hot kernels are const-generic over the joint count and compiled once per
+/// count, so their loops unroll and their per-joint values stay in registers as they did when the
+/// count was the constant 6 (a runtime-bound loop over `MAX_DOF`-sized arrays made the RNEA 1.6x
+/// slower on the 6-joint arms).
+///
+/// # Panics
+/// For a count outside 1 to [`MAX_DOF`] (a validated model has none).
+macro_rules! with_dof {
+    ($n:expr, $N:ident => $body:expr) => {
+        match $n {
+            1 => {
+                const $N: usize = 1;
+                $body
+            }
+            2 => {
+                const $N: usize = 2;
+                $body
+            }
+            3 => {
+                const $N: usize = 3;
+                $body
+            }
+            4 => {
+                const $N: usize = 4;
+                $body
+            }
+            5 => {
+                const $N: usize = 5;
+                $body
+            }
+            6 => {
+                const $N: usize = 6;
+                $body
+            }
+            7 => {
+                const $N: usize = 7;
+                $body
+            }
+            8 => {
+                const $N: usize = 8;
+                $body
+            }
+            9 => {
+                const $N: usize = 9;
+                $body
+            }
+            10 => {
+                const $N: usize = 10;
+                $body
+            }
+            11 => {
+                const $N: usize = 11;
+                $body
+            }
+            12 => {
+                const $N: usize = 12;
+                $body
+            }
+            13 => {
+                const $N: usize = 13;
+                $body
+            }
+            14 => {
+                const $N: usize = 14;
+                $body
+            }
+            15 => {
+                const $N: usize = 15;
+                $body
+            }
+            16 => {
+                const $N: usize = 16;
+                $body
+            }
+            n => panic!(
+                "{n} joints: cubearm handles 1 to {}",
+                $crate::model::MAX_DOF
+            ),
+        }
+    };
+}
+pub(crate) use with_dof;
+
 /// Panics unless `got == expected`, naming the argument: the length check of every function that
 /// takes joint values (`what` e.g. `"fk: q"`).
 #[inline]
