@@ -5,6 +5,21 @@ use cubearm::{model::Inertial, Robot};
 use nalgebra::{Matrix3, Vector3};
 use proptest::prelude::*;
 
+mod arms;
+
+/// d(c . tau)/dx_k by central differences on an arm of any dof (step 1e-6).
+fn fd_any(r: &Robot, x: &[Vec<f64>; 3], c: &[f64], which: usize, k: usize, grav: bool) -> f64 {
+    let e = 1e-6;
+    let mut s = [0.0; 2];
+    for (n, d) in [e, -e].into_iter().enumerate() {
+        let mut y = x.clone();
+        y[which][k] += d;
+        let t = rnea_with(r, &y[0], &y[1], &y[2], grav, true);
+        s[n] = t.iter().zip(c).map(|(a, b)| a * b).sum();
+    }
+    (s[0] - s[1]) / (2.0 * e)
+}
+
 fn robots() -> Vec<Robot> {
     let mut p = Robot::powercube6()
         .with_payload(Inertial {
@@ -36,6 +51,44 @@ fn fd(r: &Robot, x: [[f64; 6]; 3], c: &[f64; 6], which: usize, k: usize, grav: b
         s[n] = t.iter().zip(c).map(|(a, b)| a * b).sum();
     }
     (s[0] - s[1]) / (2.0 * e)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+    #[test]
+    fn vjp_matches_central_differences_on_arms_of_1_to_10_joints(
+        dof in 1usize..=10,
+        seed in any::<u64>(),
+        grav in any::<bool>(),
+    ) {
+        // random arms: every fourth joint prismatic, base and tool frames, payload, friction
+        let r = arms::random_arm(dof, seed);
+        let mut g = arms::Lcg(seed ^ 0x51);
+        let q = arms::random_q(&r, &mut g);
+        // keep the Coulomb step away from the finite-difference stencil
+        let qd: Vec<f64> = (0..dof).map(|_| {
+            let v = g.uniform(-2.0, 2.0);
+            if v.abs() < 1e-3 { 0.5 } else { v }
+        }).collect();
+        let qdd: Vec<f64> = (0..dof).map(|_| g.uniform(-5.0, 5.0)).collect();
+        let c: Vec<f64> = (0..dof).map(|_| g.uniform(-2.0, 2.0)).collect();
+        let v = rnea_vjp(&r, &q, &qd, &qdd, &c, grav, true);
+        let t = rnea_with(&r, &q, &qd, &qdd, grav, true);
+        for j in 0..dof {
+            prop_assert!((v.tau[j] - t[j]).abs() < 1e-12 * (1.0 + t[j].abs()));
+        }
+        let x = [q, qd, qdd];
+        // central differences round off by about eps |c||tau| / step: 1e-9 of it is 5x that
+        let noise = 1e-9 * c.iter().zip(&t).map(|(a, b)| (a * b).abs()).sum::<f64>();
+        for (which, got) in [&v.d_q, &v.d_qd, &v.d_qdd].iter().enumerate() {
+            for k in 0..dof {
+                let want = fd_any(&r, &x, &c, which, k, grav);
+                prop_assert!((got[k] - want).abs() < 1e-7 * (1.0 + want.abs()) + noise,
+                    "{} ({:?}) x{which}[{k}]: {} vs {want}", r.name,
+                    r.joints.iter().map(|j| j.kind.name()).collect::<Vec<_>>(), got[k]);
+            }
+        }
+    }
 }
 
 proptest! {
