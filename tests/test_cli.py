@@ -13,6 +13,7 @@ import pinocchio as pin  # the oracle of the URDF test: a missing peer fails, ne
 import pytest
 
 import cubearm
+from cubearm.task import load_task
 
 
 def run(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
@@ -129,3 +130,33 @@ def test_packaged_demo_task_is_the_example() -> None:
     packaged = files("cubearm").joinpath("tasks/pick_place.toml").read_text(encoding="utf-8")
     example = (Path(__file__).resolve().parents[1] / "examples" / "pick_place.toml").read_text(encoding="utf-8")
     assert packaged == example
+
+
+def test_demo_runs_another_arm_from_its_task(tmp_path: Path) -> None:
+    """``cubearm demo --task`` with another arm's robot file (6 joints of another geometry): the
+    report's trajectory is the one plan_task gives for the same task, every limit is met."""
+    robots = Path(__file__).resolve().parents[1] / "crates" / "cubearm" / "tests" / "robots"
+    task = tmp_path / "puma.toml"
+    task.write_text(f'[task]\nname = "puma moves"\nrobot = "{robots / "puma_ceiling.toml"}"\n'
+                    "[[via]]\nq_deg = [0, -30, 20, 0, 30, 0]\n[[via]]\nq_deg = [30, -10, 10, 20, 10, 40]\n")
+    p = run("demo", "--task", str(task), "--out", str(tmp_path / "out"), "--quiet")
+    assert p.returncode == 0, p.stderr
+    out = tmp_path / "out"
+    report = (out / "report.md").read_text()
+    assert "**puma_ceiling**" in report
+    robot = cubearm.Robot.from_file(robots / "puma_ceiling.toml")
+    traj = cubearm.Trajectory.from_json((out / "trajectory.json").read_text(), robot)
+    direct = cubearm.plan_task(robot, load_task(task)).trajectory
+    assert abs(traj.duration - direct.duration) <= 1e-9 * direct.duration
+    assert np.allclose(traj.via_points, np.radians([[0, -30, 20, 0, 30, 0], [30, -10, 10, 20, 10, 40]]), atol=1e-12)
+    assert max(float(np.max(traj.check(1000.0)[k])) for k in ("velocity", "acceleration", "jerk", "position")) <= 1 + 1e-6
+    for f in ("fig1.png", "fig2.png", "fig3.png", "fig4.png", "fig5.png", "report.html"):
+        assert (out / f).stat().st_size > 0, f
+
+
+def test_demo_with_another_arm_and_no_task_says_what_to_give(tmp_path: Path) -> None:
+    robots = Path(__file__).resolve().parents[1] / "crates" / "cubearm" / "tests" / "robots"
+    p = run("demo", "--robot", str(robots / "puma_ceiling.toml"), "--out", str(tmp_path / "out"))
+    assert p.returncode == 2
+    assert "give --task TASK.toml for puma_ceiling" in p.stderr and "Traceback" not in p.stderr
+    assert not (tmp_path / "out").exists()

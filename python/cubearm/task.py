@@ -187,7 +187,8 @@ def parse_task(text: str, origin: str = "<string>", base: Path | None = None, ro
         robot = Robot.builtin(robot_ref)
     else:
         p = Path(robot_ref)
-        robot = Robot.from_file(p if p.is_absolute() or base is None else base / p)
+        # Robot.load: a robot file, or a URDF by its suffix
+        robot = Robot.load(p if p.is_absolute() or base is None else base / p)
     planner: dict[str, Any] = {}
     pl = d.get("planner", {})
     if not isinstance(pl, dict):

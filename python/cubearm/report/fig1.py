@@ -20,8 +20,7 @@ from ..robot import Robot  # noqa: E402
 
 #: The six faces of a box as corner indices (corner k has signs of bits 0, 1, 2 for x, y, z).
 FACES = ((0, 1, 3, 2), (4, 5, 7, 6), (0, 1, 5, 4), (2, 3, 7, 6), (0, 2, 6, 4), (1, 3, 7, 5))
-BODY_COLORS = {"base": "0.45", "link1": "tab:blue", "link2": "tab:orange", "link3": "tab:green",
-               "link4": "tab:red", "link5": "tab:purple", "link6": "tab:brown"}
+BODY_COLORS = {"base": "0.45", **{f"link{i + 1}": f"C{i % 10}" for i in range(16)}}
 
 
 def _faces(corners: np.ndarray) -> list[np.ndarray]:
@@ -69,7 +68,7 @@ def fig1(robot: Robot, q: ArrayLike, path: str | Path, env: Box | Sequence[Box] 
     poses = robot.link_poses(qa)
     chain = np.vstack([np.zeros(3), poses[:, :3, 3], robot.fk(qa)[:3, 3]])
     ax.plot(chain[:, 0], chain[:, 1], chain[:, 2], "k-o", ms=3, lw=1.5, label="link frames")
-    pts = np.vstack(all_pts)
+    pts = np.vstack(all_pts + [chain])  # an arm without collision boxes still has its chain
     lo, hi = pts.min(axis=0), pts.max(axis=0)
     mid, half = 0.5 * (lo + hi), 0.5 * float(np.max(hi - lo)) * 1.05
     ax.set_xlim(mid[0] - half, mid[0] + half)

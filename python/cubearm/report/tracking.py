@@ -41,14 +41,15 @@ def fig4(run: Run, path: str | Path) -> Path:
     against the prediction."""
     e, ed = run.errors()
     fig, (ax, bx) = plt.subplots(2, 1, figsize=(9, 7), sharex=True, gridspec_kw={"height_ratios": [3, 2]})
-    for j in range(6):
+    n = e.shape[1]
+    for j in range(n):
         (line,) = ax.plot(run.t[:, j], e[:, j], lw=1, label=f"joint {j + 1}")
         ax.plot(run.t[:, j], ed[:, j], "--", lw=0.8, color=line.get_color())
     for y in (0.02, -0.02):
         ax.axhline(y, color="k", lw=0.6, ls=":")
     ax.set_ylim(-0.04, 0.04)
     ax.set_ylabel("error: position (rad, line), velocity (rad/s, dashed)")
-    ax.legend(ncol=6, fontsize=8, loc="upper center")
+    ax.legend(ncol=min(n, 8), fontsize=8, loc="upper center")
     ax.grid(alpha=0.3)
     ax.set_title(f"Tracking errors on the {run.plant} plant")
     if len(run.current_measured):
@@ -65,8 +66,12 @@ def fig4(run: Run, path: str | Path) -> Path:
 
 def fig5(run: Run, path: str | Path) -> Path:
     """Reference acceleration and the controller's input acceleration for each joint."""
-    fig, axes = plt.subplots(3, 2, figsize=(10, 8), sharex=True)
-    for j, ax in enumerate(axes.ravel()):
+    n = run.u.shape[1]
+    rows = (n + 1) // 2
+    fig, axes = plt.subplots(rows, 2, figsize=(10, 2.7 * rows), sharex=True, squeeze=False)
+    for ax in axes.ravel()[n:]:
+        ax.set_visible(False)
+    for j, ax in zip(range(n), axes.ravel()):
         ax.plot(run.t[:, j], run.u[:, j], lw=0.8, label="input u")
         ax.plot(run.t[:, j], run.qdd_ref[:, j], "--", lw=1, label="reference")
         ax.set_title(f"joint {j + 1}", fontsize=9)

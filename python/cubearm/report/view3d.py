@@ -51,9 +51,10 @@ def _mesh(corners: np.ndarray) -> dict[str, np.ndarray]:
     return {"x": v[:, 0], "y": v[:, 1], "z": v[:, 2], "i": tri[:, 0], "j": tri[:, 1], "k": tri[:, 2]}
 
 
-def _label(t: float, q: np.ndarray, current: float, collision: CollisionCheck | None) -> str:
-    text = (f"t = {t:.3f} s   total current {current:.2f} A<br>q = ["
-            + ", ".join(f"{v:.1f}" for v in np.degrees(q)) + "] deg")
+def _label(t: float, q: np.ndarray, current: float | None, collision: CollisionCheck | None) -> str:
+    # no current for an arm without a motor model
+    amps = "" if current is None else f"   total current {current:.2f} A"
+    text = f"t = {t:.3f} s{amps}<br>q = [" + ", ".join(f"{v:.1f}" for v in np.degrees(q)) + "] deg"
     if collision is not None and not collision.ok and collision.t is not None and t >= collision.t:
         text += f"<br><b>first collision at t = {collision.t:.3f} s: {collision.pair}</b>"
     return text
@@ -78,7 +79,7 @@ def figure(traj: Trajectory, env: Box | Sequence[Box] | None = None, collision: 
     robot = traj.robot
     times = frame_times(traj, collision, frames)
     q = traj.sample(times)[0]
-    current = traj.current(times)[1]
+    current = traj.current(times)[1] if robot.has_motor_model else None
     boxes = robot.boxes(q)
     corners = boxes.vertices()  # (n, m, 8, 3)
     flange = robot.fk(q)[:, :3, 3]
@@ -100,7 +101,8 @@ def figure(traj: Trajectory, env: Box | Sequence[Box] | None = None, collision: 
     if collision is not None and not collision.ok and collision.t is not None and collision.pair is not None:
         hit = int(np.flatnonzero(times == collision.t)[0])
         data += _collision_traces(corners[hit], boxes, env_boxes, env_corners, collision)
-    labels = [_label(float(t), q[k], float(current[k]), collision) for k, t in enumerate(times)]
+    labels = [_label(float(t), q[k], None if current is None else float(current[k]), collision)
+              for k, t in enumerate(times)]
     annotation = {"x": 0.0, "y": 1.0, "xref": "paper", "yref": "paper", "xanchor": "left", "yanchor": "top",
                   "align": "left", "showarrow": False, "font": {"family": "monospace", "size": 12}}
     frame_list = [go.Frame(name=str(k), data=[go.Mesh3d(**{a: v for a, v in _mesh(corners[k]).items() if a in "xyz"}),
@@ -112,7 +114,8 @@ def figure(traj: Trajectory, env: Box | Sequence[Box] | None = None, collision: 
     steps = [{"label": ("collision " if k == hit else "") + f"{t:.2f}", "method": "animate",
               "args": [[str(k)], {"mode": "immediate", "frame": {"duration": 0, "redraw": True},
                                   "transition": {"duration": 0}}]} for k, t in enumerate(times)]
-    pts = np.concatenate([corners.reshape(-1, 3), env_corners.reshape(-1, 3)])
+    # the flange path too: an arm may have no collision boxes
+    pts = np.concatenate([corners.reshape(-1, 3), env_corners.reshape(-1, 3), flange])
     lo, hi = pts.min(axis=0), pts.max(axis=0)
     mid, half = 0.5 * (lo + hi), 0.5 * float(np.max(hi - lo)) * 1.05
     axes = {f"{a}axis": {"range": [mid[i] - half, mid[i] + half], "title": f"{a} (m)", "autorange": False}
