@@ -160,3 +160,19 @@ def test_demo_with_another_arm_and_no_task_says_what_to_give(tmp_path: Path) -> 
     assert p.returncode == 2
     assert "give --task TASK.toml for puma_ceiling" in p.stderr and "Traceback" not in p.stderr
     assert not (tmp_path / "out").exists()
+
+
+def test_fk_of_arms_with_other_joint_counts_and_a_slide() -> None:
+    """fk takes one value per joint of the arm (deg, m for a prismatic joint) and prints the
+    library's pose; a wrong count names both numbers."""
+    robots = Path(__file__).resolve().parents[1] / "crates" / "cubearm" / "tests" / "robots"
+    for name, q in (("panda.toml", [10, -20, 5, -100, 3, 90, 40]), ("snake10.toml", [0.2, 10, -10, 20, 0, 5, 5, -30, 0, 15])):
+        r = cubearm.Robot.from_file(robots / name)
+        p = run("fk", "--robot", str(robots / name), *map(str, q), "--json")
+        assert p.returncode == 0, p.stderr
+        d = json.loads(p.stdout)
+        qs = np.array([v if k == "prismatic" else np.radians(v) for v, k in zip(q, r.joint_kinds)])
+        assert np.allclose(d["matrix"], r.fk(qs), atol=1e-12)
+        assert d["joint_units"] == ["m" if k == "prismatic" else "deg" for k in r.joint_kinds]
+    p = run("fk", "--robot", str(robots / "panda.toml"), "0", "0", "0")
+    assert p.returncode == 2 and "expected 7 joint values (one per joint of panda), got 3" in p.stderr

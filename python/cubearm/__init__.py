@@ -1,5 +1,6 @@
 """cubearm: from Cartesian pick-and-place targets to smooth, limit-respecting, power-aware joint
-trajectories for 6-DOF arms, and their tracking control.
+trajectories for serial arms of any number of joints (the paper's 6-DOF PowerCube arm built in), and
+their tracking control.
 
 The core is Rust (``cubearm._native``); this package is the public API. SI units everywhere
 (rad, m, s, N m, A); degrees only in files and on display.

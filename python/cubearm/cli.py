@@ -59,6 +59,23 @@ def _show_angles(q: np.ndarray, rad: bool) -> list[float]:
     return [float(v) for v in (q if rad else np.degrees(q))]
 
 
+def _joint_values(r: Robot, values: Sequence[float], rad: bool, what: str) -> np.ndarray:
+    """One value per joint of ``r``: deg (rad with --rad) for a revolute joint, m for a prismatic
+    one (a slide has no degrees); the count checked against the arm."""
+    if len(values) != r.dof:
+        raise CubearmError(f"{what}: expected {r.dof} joint values (one per joint of {r.name}), got {len(values)}")
+    a = np.asarray(values, dtype=np.float64)
+    if rad:
+        return a
+    slide = np.array([k == "prismatic" for k in r.joint_kinds])
+    return np.where(slide, a, np.radians(a))
+
+
+def _show_joints(r: Robot, q: np.ndarray, rad: bool) -> list[float]:
+    slide = np.array([k == "prismatic" for k in r.joint_kinds])
+    return [float(v) for v in (q if rad else np.where(slide, q, np.degrees(q)))]
+
+
 def _pose_dict(t: np.ndarray, rad: bool) -> dict[str, Any]:
     rpy = matrix_to_rpy(t[:3, :3])
     return {
@@ -82,7 +99,8 @@ def _finite_float(text: str) -> float:
 # -- fk -------------------------------------------------------------------------------------------
 def add_fk(sub: Any, common: argparse.ArgumentParser) -> None:
     f = sub.add_parser("fk", parents=[common], help="flange pose for joint angles")
-    f.add_argument("q", nargs=6, type=_finite_float, metavar="Q", help="six joint angles (deg, or rad with --rad)")
+    f.add_argument("q", nargs="+", type=_finite_float, metavar="Q",
+                   help="one value per joint: deg (rad with --rad); m for a prismatic joint")
     f.add_argument("--rad", action="store_true", help="angles in radians")
     f.add_argument("--json", action="store_true", help="JSON output")
     f.set_defaults(func=cmd_fk)
@@ -90,11 +108,13 @@ def add_fk(sub: Any, common: argparse.ArgumentParser) -> None:
 
 def cmd_fk(args: argparse.Namespace) -> int:
     r = _robot(args)
-    q = _angles(args.q, args.rad)
+    q = _joint_values(r, args.q, args.rad, "fk")
     t = r.fk(q)
     d = _pose_dict(t, args.rad)
     if args.json:
-        print(json.dumps({"robot": r.name, "q": _show_angles(q, args.rad), "unit": "rad" if args.rad else "deg", **d}))
+        units = ["m" if k == "prismatic" else ("rad" if args.rad else "deg") for k in r.joint_kinds]
+        print(json.dumps({"robot": r.name, "q": _show_joints(r, q, args.rad), "unit": "rad" if args.rad else "deg",
+                          "joint_units": units, **d}))
     else:
         u = "rad" if args.rad else "deg"
         print(f"position (m):      {np.array2string(t[:3, 3], precision=6)}")
@@ -109,7 +129,8 @@ def add_ik(sub: Any, common: argparse.ArgumentParser) -> None:
     i.add_argument("--xyz", nargs=3, type=_finite_float, metavar=("X", "Y", "Z"), help="flange position, m")
     i.add_argument("--rpy", nargs=3, type=_finite_float, metavar=("R", "P", "Y"), help="roll pitch yaw (deg, or rad with --rad)")
     i.add_argument("--matrix", nargs=16, type=_finite_float, metavar="M", help="the 4x4 pose, row-major")
-    i.add_argument("--near", nargs=6, type=_finite_float, metavar="Q", help="only the solution nearest these angles")
+    i.add_argument("--near", nargs="+", type=_finite_float, metavar="Q",
+                   help="only the solution nearest these joint values (deg, or rad with --rad; m for a prismatic joint)")
     i.add_argument("--rad", action="store_true", help="angles in radians")
     i.add_argument("--json", action="store_true", help="JSON output")
     i.set_defaults(func=cmd_ik)
@@ -129,9 +150,10 @@ def cmd_ik(args: argparse.Namespace) -> int:
     t = _target(args)
     status = r.ik_status(t)
     assert not isinstance(status, list)  # one pose, one status
-    sols = r.ik_nearest(t, _angles(args.near, args.rad))[None, :] if args.near is not None else r.ik(t)
+    near = _joint_values(r, args.near, args.rad, "--near") if args.near is not None else None
+    sols = r.ik_nearest(t, near)[None, :] if near is not None else r.ik(t)
     assert isinstance(sols, np.ndarray)
-    out = [_show_angles(s, args.rad) for s in sols]
+    out = [_show_joints(r, s, args.rad) for s in sols]
     if args.json:
         print(json.dumps({"robot": r.name, "unit": "rad" if args.rad else "deg", "reason": status.reason,
                           "message": status.message, "solutions": out}))
