@@ -7,6 +7,8 @@
 //! `tool`, and a payload a link on a fixed joint at the flange.
 
 pub mod import;
+pub mod robot_file;
+pub mod to_model;
 
 mod chain;
 mod document;
@@ -19,8 +21,18 @@ mod tree;
 pub use shape_box::MissingMesh;
 
 use crate::kinematics::{matrix_to_rpy, mdh_transform};
-use crate::model::{Frame, Inertial, JointKind, Model};
+use crate::model::{Frame, Inertial, JointKind, Model, Obb};
+use document::CUBEARM_NS;
 use std::fmt::Write;
+
+/// `s` with the five XML special characters escaped, for attribute values.
+fn xml_escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+        .replace('\'', "&apos;")
+}
 
 fn inertial_xml(out: &mut String, b: &Inertial) {
     let i = &b.inertia;
@@ -40,6 +52,23 @@ fn origin_xml(f: &Frame) -> String {
     )
 }
 
+/// Each box as a `<collision>` and a `<visual>` element (same box), for checkers and viewers.
+fn boxes_xml(out: &mut String, boxes: &[Obb]) {
+    for b in boxes {
+        let origin = origin_xml(&Frame {
+            r: b.rotation,
+            p: b.center,
+        });
+        let size = format!("{} {} {}", b.size.x, b.size.y, b.size.z);
+        for tag in ["collision", "visual"] {
+            let _ = writeln!(
+                out,
+                "    <{tag}>\n      {origin}\n      <geometry><box size=\"{size}\"/></geometry>\n    </{tag}>"
+            );
+        }
+    }
+}
+
 fn fixed_joint_xml(out: &mut String, name: &str, parent: &str, child: &str, origin: &Frame) {
     let _ = writeln!(
         out,
@@ -50,23 +79,43 @@ fn fixed_joint_xml(out: &mut String, name: &str, parent: &str, child: &str, orig
 }
 
 /// The model as a URDF document (SI units, full precision). Links are `base_link` (the base
-/// frame), `link1` .. `linkN` (link N's frame is the flange) and `tool` (the tool frame); joints
-/// are named as in the robot file. A base frame other than the identity adds a root link `world`
-/// (the world frame) and a fixed `world_joint`; the tool frame is the fixed `tool_joint`.
+/// frame, MDH frame 0), `link1` .. `linkN` (link N's frame is the flange) and `tool` (the tool
+/// frame); joints are named as in the robot file. A base frame other than the identity adds a
+/// root link `world` (the world frame) and a fixed `world_joint`; the tool frame is the fixed
+/// `tool_joint`. Every box (the base's too) is a `<collision>` and a `<visual>` box. What URDF
+/// has no element for (acceleration and jerk limits, the motor model, the description and
+/// gravity) is written in `<cubearm:...>` elements (namespace `urn:cubearm:urdf`), which other
+/// URDF readers ignore and [`Model::from_urdf`] reads back: `import(export(m)) == m` for a
+/// model without a payload (a payload comes back merged into the last link).
 pub fn to_urdf(model: &Model) -> String {
     let mut out = String::new();
     let _ = writeln!(out, "<?xml version=\"1.0\"?>");
     let _ = writeln!(
         out,
         "<!-- {}: exported by cubearm from its robot file -->",
-        model.description
+        xml_escape(&model.description).replace("--", "- -")
     );
-    let _ = writeln!(out, "<robot name=\"{}\">", model.name);
+    let _ = writeln!(
+        out,
+        "<robot name=\"{}\" xmlns:cubearm=\"{CUBEARM_NS}\">",
+        xml_escape(&model.name)
+    );
+    let g = &model.gravity;
+    let _ = writeln!(
+        out,
+        "  <cubearm:robot description=\"{}\" gravity=\"{} {} {}\"/>",
+        xml_escape(&model.description),
+        g.x,
+        g.y,
+        g.z
+    );
     if !model.base.is_identity() {
         let _ = writeln!(out, "  <link name=\"world\"/>");
         fixed_joint_xml(&mut out, "world_joint", "world", "base_link", &model.base);
     }
-    let _ = writeln!(out, "  <link name=\"base_link\"/>");
+    let _ = writeln!(out, "  <link name=\"base_link\">");
+    boxes_xml(&mut out, &model.base_boxes);
+    let _ = writeln!(out, "  </link>");
     for (i, j) in model.joints.iter().enumerate() {
         let parent = if i == 0 {
             "base_link".to_string()
@@ -75,6 +124,7 @@ pub fn to_urdf(model: &Model) -> String {
         };
         let _ = writeln!(out, "  <link name=\"link{}\">", i + 1);
         inertial_xml(&mut out, &j.link);
+        boxes_xml(&mut out, &j.boxes);
         let _ = writeln!(out, "  </link>");
         let l = &j.limits;
         let (kind, limit) = match j.kind {
@@ -93,14 +143,23 @@ pub fn to_urdf(model: &Model) -> String {
                 ),
             ),
         };
+        let motor = j.motor.as_ref().map_or(String::new(), |m| {
+            format!(
+                "\n    <cubearm:motor module=\"{}\" max_current=\"{}\" gear_ratio=\"{}\" igap=\"{}\" kb=\"{}\" km=\"{}\"/>",
+                xml_escape(&m.module), m.max_current, m.gear_ratio, m.igap, m.kb, m.km
+            )
+        });
         let _ = writeln!(
             out,
             "  <joint name=\"{}\" type=\"{kind}\">\n    <parent link=\"{parent}\"/>\n    <child link=\"link{}\"/>\n    \
              {}\n    <axis xyz=\"0 0 1\"/>\n    {limit}\n    \
+             <cubearm:limits acceleration=\"{}\" jerk=\"{}\"/>{motor}\n    \
              <dynamics damping=\"{}\" friction=\"{}\"/>\n  </joint>",
-            j.name,
+            xml_escape(&j.name),
             i + 1,
             origin_xml(&mdh_transform(&j.mdh, j.kind, 0.0)),
+            l.acceleration,
+            l.jerk,
             j.friction.viscous,
             j.friction.coulomb
         );

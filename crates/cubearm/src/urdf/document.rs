@@ -12,6 +12,7 @@
 
 use crate::error::{Error, Result};
 use crate::kinematics::{rpy_to_matrix, Frame};
+use crate::model::STANDARD_GRAVITY;
 use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 use roxmltree::Node;
 use std::collections::HashMap;
@@ -82,6 +83,12 @@ pub(crate) struct JointEl {
     pub damping: f64,
     pub friction: f64,
     pub mimic: Option<Mimic>,
+    /// `<cubearm:limits acceleration jerk>` (rad/s^2 or m/s^2, rad/s^3 or m/s^3), written by
+    /// cubearm's export: the limits URDF has no attribute for.
+    pub acceleration: Option<f64>,
+    pub jerk: Option<f64>,
+    /// `<cubearm:motor module max_current gear_ratio igap kb km>`, written by cubearm's export.
+    pub motor: Option<crate::model::Motor>,
 }
 
 /// `<inertial>` in its link frame: mass, COM, inertia about the COM in the link's axes.
@@ -137,6 +144,9 @@ pub(crate) struct LinkEl {
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Document {
     pub name: String,
+    /// `<cubearm:robot description gravity>` (written by cubearm's export), if present.
+    pub description: Option<String>,
+    pub gravity: Option<Vector3<f64>>,
     pub links: Vec<LinkEl>,
     pub joints: Vec<JointEl>,
 }
@@ -175,6 +185,8 @@ pub(crate) fn parse(text: &str, origin: &str) -> Result<Document> {
     };
     let mut out = Document {
         name: root.attribute("name").unwrap_or("").to_string(),
+        description: None,
+        gravity: None,
         links: Vec::new(),
         joints: Vec::new(),
     };
@@ -204,11 +216,19 @@ pub(crate) fn parse(text: &str, origin: &str) -> Result<Document> {
                 }
                 out.joints.push(j);
             }
+            "robot" if e.tag_name().namespace() == Some(CUBEARM_NS) => {
+                out.description = e.attribute("description").map(str::to_string);
+                out.gravity = Some(r.vec3(e, "gravity", Vector3::from(STANDARD_GRAVITY))?);
+            }
             _ => {}
         }
     }
     Ok(out)
 }
+
+/// The XML namespace of cubearm's own elements in an exported URDF (`xmlns:cubearm`): values URDF
+/// has no element for; other URDF readers ignore them.
+pub(crate) const CUBEARM_NS: &str = "urn:cubearm:urdf";
 
 /// Whether any element is in a xacro namespace (both URIs are in use).
 fn has_xacro(root: Node) -> bool {
@@ -552,7 +572,35 @@ impl Reader<'_, '_> {
                 offset: self.opt_number(m, "offset")?.unwrap_or(0.0),
             }),
         };
+        let ext = |tag: &str| {
+            e.children().find(|c| {
+                c.is_element()
+                    && c.tag_name().name() == tag
+                    && c.tag_name().namespace() == Some(CUBEARM_NS)
+            })
+        };
+        let (acceleration, jerk) = match ext("limits") {
+            None => (None, None),
+            Some(l) => (
+                self.opt_number(l, "acceleration")?,
+                self.opt_number(l, "jerk")?,
+            ),
+        };
+        let motor = match ext("motor") {
+            None => None,
+            Some(m) => Some(crate::model::Motor {
+                module: self.attr(m, "module")?.to_string(),
+                max_current: self.number(m, "max_current")?,
+                gear_ratio: self.number(m, "gear_ratio")?,
+                igap: self.number(m, "igap")?,
+                kb: self.number(m, "kb")?,
+                km: self.number(m, "km")?,
+            }),
+        };
         Ok(JointEl {
+            acceleration,
+            jerk,
+            motor,
             name,
             line: self.line(e),
             kind,

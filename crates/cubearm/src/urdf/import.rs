@@ -69,6 +69,13 @@ pub struct ImportedJoint {
     pub max_velocity: Option<f64>,
     /// The URDF's effort limit, N m (revolute) or N (prismatic); `None` when absent or 0.
     pub max_effort: Option<f64>,
+    /// Acceleration limit, rad/s^2 or m/s^2, from a cubearm-exported URDF's
+    /// `<cubearm:limits>`; `None` otherwise (URDF has none).
+    pub max_acceleration: Option<f64>,
+    /// Jerk limit, rad/s^3 or m/s^3, from `<cubearm:limits>`; `None` otherwise.
+    pub max_jerk: Option<f64>,
+    /// The motor model, from a cubearm-exported URDF's `<cubearm:motor>`; `None` otherwise.
+    pub motor: Option<crate::model::Motor>,
     /// `<dynamics damping>` as viscous, `friction` as Coulomb friction.
     pub friction: Friction,
     /// Mass properties of every URDF link moving with this joint, combined, in MDH frame i.
@@ -86,6 +93,10 @@ pub struct ImportedJoint {
 pub struct ImportedArm {
     /// The URDF's robot name.
     pub name: String,
+    /// The description of a cubearm-exported URDF (`<cubearm:robot description>`), if any.
+    pub description: Option<String>,
+    /// Gravity in the world frame (m/s^2) of a cubearm-exported URDF, if any.
+    pub gravity: Option<nalgebra::Vector3<f64>>,
     /// Where it was read from (file name, or `<string>`).
     pub source: String,
     /// The base link (its frame is the world frame).
@@ -334,6 +345,9 @@ pub fn import_urdf_str(
             position_limits,
             max_velocity,
             max_effort,
+            max_acceleration: el.acceleration,
+            max_jerk: el.jerk,
+            motor: el.motor.clone(),
             friction: Friction {
                 viscous: el.damping,
                 coulomb: el.friction,
@@ -357,6 +371,8 @@ pub fn import_urdf_str(
         } else {
             doc.name.clone()
         },
+        description: doc.description.clone(),
+        gravity: doc.gravity,
         source: origin.to_string(),
         base_link: doc.links[base].name.clone(),
         tip_link: doc.links[tip].name.clone(),
