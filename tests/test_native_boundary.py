@@ -30,6 +30,8 @@ import cubearm
 from cubearm import _native
 from cubearm.errors import CubearmError
 
+from _robot_data import ROBOTS, urdf
+
 R = _native.Robot.builtin("powercube6")
 Q = np.radians([10.0, -60.0, -90.0, 10.0, -30.0, 10.0])
 T = np.asarray(_native.fk(R, Q))
@@ -38,6 +40,7 @@ _d = R.to_dict()["joints"]
 LIM = tuple([j["limits"][k] for j in _d] for k in ("velocity", "acceleration", "jerk")) + (
     [j["q_min"] for j in _d], [j["q_max"] for j in _d])
 ENV = (np.array([[2.0, 0.0, 0.0]]), np.eye(3)[None].copy(), np.array([[0.1, 0.1, 0.1]]))
+PANDA = str(urdf("panda_description/urdf/panda.urdf"))
 BOX = (np.zeros((1, 3)), np.eye(3)[None].copy(), np.full((1, 3), 0.1))
 
 
@@ -68,6 +71,7 @@ CASES: dict[str, tuple[Callable[[], Callable[..., Any]], list[Any]]] = {
     "mass_matrix": (lambda: _native.mass_matrix, [R, Q]),
     "forward_dynamics": (lambda: _native.forward_dynamics, [R, Q, Q, Q]),
     "to_urdf": (lambda: _native.to_urdf, [R]),
+    "import_urdf": (lambda: _native.import_urdf, [PANDA, "panda_link0", "panda_hand_tcp", {"panda_finger_joint1": 0.01}, [str(ROBOTS)], False]),
     "obb_intersect": (lambda: _native.obb_intersect, [*BOX, *BOX, 0.0]),
     "spline_t_star": (lambda: _native.spline_t_star, [R, spline()]),
     "spline_current": (lambda: _native.spline_current, [R, spline(), [0.1, 0.7], True]),

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Sequence
+from typing import TYPE_CHECKING, Any, Mapping, Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -110,11 +110,33 @@ class Robot:
         return cls.from_toml(text, p)
 
     @classmethod
+    def from_urdf(
+        cls,
+        path: str | os.PathLike[str],
+        tip_link: str | None = None,
+        base_link: str | None = None,
+        held: Mapping[str, float] | None = None,
+        package_paths: Sequence[str | os.PathLike[str]] = (),
+        skip_missing_meshes: bool = False,
+    ) -> "Robot":
+        """The serial chain of a URDF file from ``base_link`` (default: the root) to ``tip_link``
+        (default: the single leaf); joints off the chain are held at ``held`` (rad or m, default
+        0); limits the URDF lacks get documented defaults; no motor model. See
+        :func:`cubearm.urdf.import_urdf` (which also returns the robot file's text)."""
+        from .urdf import import_urdf
+
+        return import_urdf(path, tip_link=tip_link, base_link=base_link, held=held, package_paths=package_paths,
+                           skip_missing_meshes=skip_missing_meshes).robot
+
+    @classmethod
     def load(cls, name_or_path: str | os.PathLike[str]) -> "Robot":
-        """A built-in robot by name, or a robot file by path."""
+        """A built-in robot by name, a URDF file (``.urdf``, default base and tip links) or a
+        robot file by path."""
         s = os.fspath(name_or_path)
         if s in builtin_names():
             return cls.builtin(s)
+        if s.lower().endswith(".urdf"):
+            return cls.from_urdf(s)
         return cls.from_file(s)
 
     def with_payload(self, mass: float, com: Sequence[float], inertia: ArrayLike) -> "Robot":
@@ -251,7 +273,10 @@ class Robot:
         return self._r.to_dict()
 
     def to_urdf(self) -> str:
-        """The robot as a URDF document that Pinocchio and other tools load."""
+        """The robot as a URDF document that Pinocchio and other tools load: collision and visual
+        boxes, base and tool frames as fixed joints, cubearm's extra values (acceleration and jerk
+        limits, motor model, gravity) in ``<cubearm:...>`` elements that :meth:`from_urdf` reads
+        back."""
         return str(_native.to_urdf(self._r))
 
     def __repr__(self) -> str:

@@ -1,8 +1,14 @@
-//! URDF export.
+//! URDF export and import.
 
-use crate::errors::guard;
+use crate::errors::{guard, input, to_py};
 use crate::model::PyRobot;
+use cubearm::urdf::import::{import_urdf_file, UrdfOptions};
+use cubearm::urdf::robot_file::imported_robot_file;
+use cubearm::urdf::MissingMesh;
+use cubearm::Robot;
 use pyo3::prelude::*;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
 
 /// The robot as a URDF document.
 #[pyfunction]
@@ -10,7 +16,50 @@ fn to_urdf(py: Python<'_>, robot: &PyRobot) -> PyResult<String> {
     guard(py, || Ok(cubearm::urdf::to_urdf(&robot.inner)))
 }
 
+/// Imports the serial chain of a URDF file: (robot, text of its robot file, notes).
+#[pyfunction]
+#[pyo3(signature = (path, base_link = None, tip_link = None, held = None, package_paths = None, skip_missing_meshes = false))]
+fn import_urdf(
+    py: Python<'_>,
+    path: &str,
+    base_link: Option<String>,
+    tip_link: Option<String>,
+    held: Option<BTreeMap<String, f64>>,
+    package_paths: Option<Vec<String>>,
+    skip_missing_meshes: bool,
+) -> PyResult<(PyRobot, String, Vec<String>)> {
+    guard(py, || {
+        let held_joints = held.unwrap_or_default();
+        if let Some((name, v)) = held_joints.iter().find(|(_, v)| !v.is_finite()) {
+            return Err(input(
+                py,
+                format!("held: joint {name:?}: the value must be finite, got {v}"),
+            ));
+        }
+        let options = UrdfOptions {
+            base_link,
+            tip_link,
+            held_joints,
+            package_paths: package_paths
+                .unwrap_or_default()
+                .into_iter()
+                .map(PathBuf::from)
+                .collect(),
+            missing_meshes: if skip_missing_meshes {
+                MissingMesh::Skip
+            } else {
+                MissingMesh::Error
+            },
+        };
+        let arm = import_urdf_file(Path::new(path), &options).map_err(|e| to_py(py, e))?;
+        let (model, text) = imported_robot_file(&arm).map_err(|e| to_py(py, e))?;
+        let inner = Robot::new(model).map_err(|e| to_py(py, e))?;
+        Ok((PyRobot { inner }, text, arm.notes))
+    })
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(to_urdf, m)?)?;
+    m.add_function(wrap_pyfunction!(import_urdf, m)?)?;
     Ok(())
 }
