@@ -173,6 +173,53 @@ def add_robot(sub: Any, common: argparse.ArgumentParser) -> None:
     g.add_argument("--json", action="store_true", help="JSON output (SI units)")
     g.add_argument("--toml", action="store_true", help="print the robot file")
     show.set_defaults(func=cmd_robot_show)
+    imp = rsub.add_parser("import-urdf", help="write a robot file (TOML) for the serial chain of a URDF file",
+                          description="Imports the chain from the base link to the tip link as MDH rows with base and "
+                                      "tool frames, merges fixed bodies and held joints (fingers), turns collision "
+                                      "shapes and meshes into boxes, and writes a commented robot file: limits the "
+                                      "URDF lacks are marked DEFAULT, the motor model is left as optional keys.")
+    imp.add_argument("urdf", help="the .urdf file (expand a .xacro first)")
+    imp.add_argument("-o", "--output", required=True, help="the robot file to write (- for stdout)")
+    imp.add_argument("--tip", help="tip link: its frame is the tool frame (default: the single leaf)")
+    imp.add_argument("--base", help="base link: its frame is the world frame (default: the root)")
+    imp.add_argument("--hold", action="append", default=[], metavar="JOINT=VALUE",
+                     help="hold a joint off the chain at VALUE (rad or m); repeat for several (default 0)")
+    imp.add_argument("--package-path", action="append", default=[], metavar="DIR",
+                     help="a directory searched for package://NAME/... meshes; repeat for several")
+    imp.add_argument("--skip-missing-meshes", action="store_true",
+                     help="leave out collision meshes that are not found (with a note) instead of failing")
+    imp.set_defaults(func=cmd_robot_import_urdf)
+
+
+def _held(items: list[str]) -> dict[str, float]:
+    held: dict[str, float] = {}
+    for item in items:
+        name, sep, value = item.partition("=")
+        try:
+            v = float(value)
+        except ValueError:
+            v = math.nan
+        if not sep or not name.strip() or not math.isfinite(v):
+            raise InputError(f"--hold: expected JOINT=VALUE with a finite value (rad or m), got {item!r}")
+        held[name.strip()] = v
+    return held
+
+
+def cmd_robot_import_urdf(args: argparse.Namespace) -> int:
+    from .urdf import import_urdf
+
+    imported = import_urdf(args.urdf, tip_link=args.tip, base_link=args.base, held=_held(args.hold),
+                           package_paths=args.package_path, skip_missing_meshes=args.skip_missing_meshes)
+    r = imported.robot
+    if args.output == "-":
+        sys.stdout.write(imported.robot_file)
+    else:
+        write_atomic(args.output, imported.robot_file)
+        print(f"wrote {args.output}: {r.name}, {r.dof} joints ({', '.join(r.joint_names)}), IK class {r.ik_class}",
+              file=sys.stderr)
+    for n in imported.notes:
+        print(f"note: {n}", file=sys.stderr)
+    return 0
 
 
 def cmd_robot_show(args: argparse.Namespace) -> int:

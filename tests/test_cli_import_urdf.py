@@ -1,0 +1,100 @@
+"""``cubearm robot import-urdf``: the robot file it writes loads back to the robot that
+``Robot.from_urdf`` builds from the same URDF (every field), and user mistakes end in one line and
+exit status 2 with nothing written."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+import cubearm
+
+from _robot_data import urdf
+
+PANDA = urdf("panda_description/urdf/panda.urdf")
+UR5 = urdf("ur_description/urdf/ur5_robot.urdf")
+
+
+def run(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "cubearm.cli", *args], capture_output=True, text=True)
+
+
+def same(a: Any, b: Any, path: str = "") -> None:
+    """Two to_dict() trees equal: strings, bools and structure exactly, numbers to 1e-12."""
+    if isinstance(a, dict):
+        assert isinstance(b, dict) and a.keys() == b.keys(), path
+        for k in a:
+            same(a[k], b[k], f"{path}.{k}")
+    elif isinstance(a, (list, tuple)) and not (a and isinstance(a[0], (int, float)) and not isinstance(a[0], bool)):
+        assert isinstance(b, (list, tuple)) and len(a) == len(b), path
+        for i, (x, y) in enumerate(zip(a, b)):
+            same(x, y, f"{path}[{i}]")
+    elif isinstance(a, (int, float, list)) and not isinstance(a, bool):
+        x, y = np.asarray(a, float), np.asarray(b, float)
+        assert x.shape == y.shape, path
+        assert np.array_equal(np.isinf(x), np.isinf(y)), path
+        fin = np.isfinite(x)
+        assert np.abs(x[fin] - y[fin]).max(initial=0.0) <= 1e-12, f"{path}: {a} != {b}"
+    else:
+        assert a == b, f"{path}: {a!r} != {b!r}"
+
+
+def test_written_file_loads_back_to_the_imported_robot(tmp_path: Path) -> None:
+    out = tmp_path / "panda.toml"
+    p = run("robot", "import-urdf", str(PANDA), "-o", str(out), "--tip", "panda_hand_tcp",
+            "--hold", "panda_finger_joint1=0.02")
+    assert p.returncode == 0, p.stderr
+    assert "wrote" in p.stderr and "7 joints" in p.stderr
+    text = out.read_text()
+    assert f"# Source URDF: {PANDA}" in text
+    assert "panda_finger_joint1 = 0.02" in text  # the held joint is named with its value
+    assert text.count("# DEFAULT: ") == 14  # acceleration and jerk of 7 joints
+    assert text.count("# [joint.motor]") == 7
+    from_file = cubearm.Robot.from_file(out)
+    direct = cubearm.Robot.from_urdf(PANDA, tip_link="panda_hand_tcp", held={"panda_finger_joint1": 0.02})
+    same(from_file.to_dict(), direct.to_dict())
+    assert not from_file.has_motor_model
+    # the held fingers (the second mimics the first) move apart symmetrically: same centre of
+    # mass, larger inertia about the axis across them (parallel axis theorem, m d^2 > 0)
+    closed = cubearm.Robot.from_urdf(PANDA, tip_link="panda_hand_tcp")
+    links = [r.to_dict()["joints"][6]["link"] for r in (direct, closed)]
+    assert np.allclose(links[0]["com"], links[1]["com"], atol=1e-12)
+    assert np.trace(links[0]["inertia"]) > np.trace(links[1]["inertia"]) + 1e-6
+
+
+def test_stdout_and_robot_load_of_a_urdf(tmp_path: Path) -> None:
+    p = run("robot", "import-urdf", str(UR5), "-o", "-", "--tip", "tool0")
+    assert p.returncode == 0, p.stderr
+    r = cubearm.Robot.from_toml(p.stdout, "ur5.toml")
+    assert r.dof == 6 and r.joint_names[0] == "shoulder_pan_joint"
+    # Robot.load takes a .urdf path (default links: the xArm7 has a single leaf, link_eef)
+    xarm = urdf("xarm_description/urdf/xarm7.urdf")
+    loaded = cubearm.Robot.load(str(xarm))
+    assert loaded.description == "imported from xarm7.urdf (base link world, tip link link_eef)"
+    same(loaded.to_dict(), cubearm.Robot.from_urdf(xarm, tip_link="link_eef").to_dict())
+
+
+def test_mistakes_exit_2_with_one_line_and_write_nothing(tmp_path: Path) -> None:
+    out = tmp_path / "x.toml"
+    cases = [
+        ((str(UR5),), "more than one leaf link"),  # ambiguous tip: the leaves are listed
+        ((str(UR5), "--tip", "nope"), "nope"),
+        ((str(PANDA), "--hold", "panda_finger_joint1"), "--hold: expected JOINT=VALUE"),
+        ((str(PANDA), "--hold", "panda_finger_joint1=nan"), "--hold: expected JOINT=VALUE"),
+        ((str(PANDA), "--tip", "panda_hand_tcp", "--hold", "no_such_joint=0.1"), "no_such_joint"),
+        ((str(tmp_path / "missing.urdf"),), "missing.urdf"),
+    ]
+    for args, words in cases:
+        p = run("robot", "import-urdf", *args, "-o", str(out))
+        assert p.returncode == 2, (args, p.stderr)
+        assert words in p.stderr and p.stderr.count("\n") == 1 and "Traceback" not in p.stderr, (args, p.stderr)
+        assert not out.exists()
+    bad = tmp_path / "bad.urdf"
+    bad.write_text('<robot name="x"><link name="a"/><joint name="j" type="revolute"><parent link="a"/>'
+                   '<child link="b"/><limit lower="0" upper="1" effort="1" velocity="1"/></joint></robot>')
+    p = run("robot", "import-urdf", str(bad), "-o", str(out))
+    assert p.returncode == 2 and 'joint name="j"' in p.stderr, p.stderr
