@@ -51,7 +51,7 @@ def import_urdf(
     held: dict[str, float] | None = None,
     package_paths: list[str] | None = None,
     skip_missing_meshes: bool = False,
-) -> tuple[Robot, str, list[str]]: ...
+) -> tuple[Robot, str, list[str], list[tuple[str, float]], list[tuple[str, list[str]]]]: ...
 
 # -- collision (collision.rs) --------------------------------------------------------------------
 _Env = tuple[_A, _A, _A] | None  # centers (k, 3), rotations (k, 3, 3), half extents (k, 3)

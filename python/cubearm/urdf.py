@@ -31,6 +31,11 @@ class ImportedUrdf:
     robot_file: str
     #: Choices the import made and things it left out, one sentence each.
     notes: list[str]
+    #: The joints off the chain and the value each is held at (rad or m).
+    held: dict[str, float]
+    #: The URDF links merged into each body (``"base"``, ``"link1"`` .. ``"link<dof>"``, the
+    #: names of :attr:`cubearm.collision.RobotBoxes.body`), the joint's child link first.
+    bodies: dict[str, list[str]]
 
 
 def import_urdf(
@@ -68,6 +73,6 @@ def import_urdf(
         if not math.isfinite(x):
             raise InputError(f"held: joint {name!r}: the value must be finite, got {x}")
         h[str(name)] = x
-    native, text, notes = _native.import_urdf(
+    native, text, notes, held_at, bodies = _native.import_urdf(
         os.fspath(path), base_link, tip_link, h, [os.fspath(p) for p in package_paths], bool(skip_missing_meshes))
-    return ImportedUrdf(Robot(native), text, list(notes))
+    return ImportedUrdf(Robot(native), text, list(notes), dict(held_at), {b: list(ls) for b, ls in bodies})

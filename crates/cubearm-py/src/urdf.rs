@@ -10,13 +10,23 @@ use pyo3::prelude::*;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+/// What `import_urdf` returns: robot, robot file, notes, held joints, links per body.
+type Imported = (
+    PyRobot,
+    String,
+    Vec<String>,
+    Vec<(String, f64)>,
+    Vec<(String, Vec<String>)>,
+);
+
 /// The robot as a URDF document.
 #[pyfunction]
 fn to_urdf(py: Python<'_>, robot: &PyRobot) -> PyResult<String> {
     guard(py, || Ok(cubearm::urdf::to_urdf(&robot.inner)))
 }
 
-/// Imports the serial chain of a URDF file: (robot, text of its robot file, notes).
+/// Imports the serial chain of a URDF file: (robot, text of its robot file, notes, the joints off
+/// the chain with the value each is held at, the URDF links of each body: `base`, `link1`, ...).
 #[pyfunction]
 #[pyo3(signature = (path, base_link = None, tip_link = None, held = None, package_paths = None, skip_missing_meshes = false))]
 fn import_urdf(
@@ -27,7 +37,7 @@ fn import_urdf(
     held: Option<BTreeMap<String, f64>>,
     package_paths: Option<Vec<String>>,
     skip_missing_meshes: bool,
-) -> PyResult<(PyRobot, String, Vec<String>)> {
+) -> PyResult<Imported> {
     guard(py, || {
         let held_joints = held.unwrap_or_default();
         if let Some((name, v)) = held_joints.iter().find(|(_, v)| !v.is_finite()) {
@@ -54,7 +64,11 @@ fn import_urdf(
         let arm = import_urdf_file(Path::new(path), &options).map_err(|e| to_py(py, e))?;
         let (model, text) = imported_robot_file(&arm).map_err(|e| to_py(py, e))?;
         let inner = Robot::new(model).map_err(|e| to_py(py, e))?;
-        Ok((PyRobot { inner }, text, arm.notes))
+        let mut bodies = vec![("base".to_string(), arm.base_links.clone())];
+        for (i, j) in arm.joints.iter().enumerate() {
+            bodies.push((format!("link{}", i + 1), j.links.clone()));
+        }
+        Ok((PyRobot { inner }, text, arm.notes, arm.held_joints, bodies))
     })
 }
 
