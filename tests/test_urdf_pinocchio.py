@@ -277,8 +277,17 @@ def test_plan_and_track(arm: Arm) -> None:
     via = np.array([mid, mid + 0.1 * span, mid - 0.05 * span])
     # no motor model in a URDF: no current limit; the limits are the file's and the defaults
     traj = cubearm.plan(r, via, current_limit=None)
-    ratios = {k: float(np.max(v)) for k, v in traj.check().items()}
-    assert max(ratios.values()) <= 1.0 + 1e-9, ratios
+    # the limits at 1 kHz, sampled here (Trajectory.check also predicts the motor current,
+    # which an arm without a motor model cannot)
+    t = np.arange(0.0, traj.duration, 1e-3)
+    pos, vel, acc, jerk = traj.sample(t)
+    lim = traj.limits
+    for name, x, bound in (("velocity", vel, lim.velocity), ("acceleration", acc, lim.acceleration),
+                           ("jerk", jerk, lim.jerk)):
+        assert np.all(np.abs(x) <= bound * (1 + 1e-6)), (name, np.abs(x).max(axis=0) / bound)
+    assert np.all(pos >= lim.position[:, 0] - 1e-9) and np.all(pos <= lim.position[:, 1] + 1e-9)
+    np.testing.assert_allclose(lim.acceleration, 2.0 * lim.velocity)  # the import's defaults
+    np.testing.assert_allclose(lim.jerk, 10.0 * lim.acceleration)
     np.testing.assert_allclose(traj.sample(0.0)[0], via[0], atol=1e-12)
     np.testing.assert_allclose(traj.sample(traj.duration)[0], via[-1], atol=1e-9)
     # tracking: the ideal plant is linear, so the run from an offset minus the run without is the

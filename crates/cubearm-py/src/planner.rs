@@ -324,7 +324,10 @@ fn spline_dense_check<'py>(
                 ),
             ));
         }
-        let l = limits(py, &robot.inner, &limits_si, Some(current_limit))?;
+        // an arm without a motor model (e.g. imported from a URDF) has no current to check: the
+        // report's current is then 0 (the kinematic limits are checked all the same)
+        let current = robot.inner.has_motor_model().then_some(current_limit);
+        let l = limits(py, &robot.inner, &limits_si, current)?;
         let rep = py
             .detach(|| dense_check(&spline.inner, &l, rate_hz, &robot.inner))
             .map_err(|e| to_py(py, e.into()))?;

@@ -1,0 +1,50 @@
+"""examples/ur5_pick_place.toml, the task of an imported arm (examples/ur5.toml, written by
+``cubearm robot import-urdf`` from example-robot-data's UR5): the robot file is the import of
+that URDF today (every field), each target is the tool pose at its hint, the hints are within the
+limits and clear of the tables, and the trajectory through the hints plans within every limit
+and passes the collision check along its whole length. (Planning the Cartesian task itself needs
+the UR5's IK, the three-parallel class, which IK's wiring adds.)"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+import cubearm
+from cubearm.task import parse_task
+
+from _robot_data import ROBOTS, urdf
+from test_cli_import_urdf import same
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+
+def test_the_robot_file_is_the_import_of_the_urdf() -> None:
+    direct = cubearm.Robot.from_urdf(urdf("ur_description/urdf/ur5_robot.urdf"), tip_link="tool0",
+                                     package_paths=[ROBOTS.parent])
+    same(cubearm.Robot.from_file(EXAMPLES / "ur5.toml").to_dict(), direct.to_dict())
+
+
+def test_targets_hints_and_the_trajectory_through_them() -> None:
+    path = EXAMPLES / "ur5_pick_place.toml"
+    task = parse_task(path.read_text(), str(path), base=EXAMPLES)
+    r = task.robot
+    assert r.dof == 6 and not r.has_motor_model
+    hints = np.array([t.q_hint for t in task.targets])
+    for t, q in zip(task.targets, hints):
+        T = r.fk(q)
+        assert np.abs(T[:3, 3] - t.T[:3, 3]).max() <= 5e-6, t.name  # positions rounded to 10 um
+        assert np.abs(T[:3, :3] - t.T[:3, :3]).max() <= 1e-9, t.name
+        assert np.all((q >= r.q_min) & (q <= r.q_max)), t.name
+    via = np.vstack([task.start, hints, task.start])
+    assert not r.collides(via, task.environment, task.margin).any()
+    traj = cubearm.plan(r, via, current_limit=None)
+    t = np.arange(0.0, traj.duration, 1e-3)
+    pos, vel, acc, jerk = traj.sample(t)
+    lim = traj.limits
+    for x, bound in ((vel, lim.velocity), (acc, lim.acceleration), (jerk, lim.jerk)):
+        assert np.all(np.abs(x) <= bound * (1 + 1e-6))
+    assert np.all((pos >= lim.position[:, 0]) & (pos <= lim.position[:, 1]))
+    check = traj.check_collisions(task.environment, margin=task.margin)
+    assert check.ok and check.samples > 1000, check
