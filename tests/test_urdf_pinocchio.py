@@ -187,6 +187,7 @@ def test_kinematics_and_dynamics_match_pinocchio(arm: Arm) -> None:
         M = np.triu(M) + np.triu(M, 1).T
         worst["crba"] = max(worst["crba"], rel(mm[k], M))
         worst["aba"] = max(worst["aba"], rel(acc[k], pin.aba(m, d, x, qd[k], tau[k])))
+    print(arm.id, {k: f"{v:.1e}" for k, v in worst.items()})
     assert all(v <= TOL for v in worst.values()), {k: f"{v:.1e}" for k, v in worst.items()}
 
 
@@ -275,8 +276,11 @@ def test_plan_and_track(arm: Arm) -> None:
     hi = np.where(np.isfinite(r.q_max), r.q_max, math.pi)
     mid, span = (lo + hi) / 2, (hi - lo)
     via = np.array([mid, mid + 0.1 * span, mid - 0.05 * span])
-    # no motor model in a URDF: no current limit; the limits are the file's and the defaults
-    traj = cubearm.plan(r, via, current_limit=None)
+    # no motor model in a URDF: no current limit; the limits are the file's and the defaults.
+    # The planner needs finite position limits: a continuous joint (Kinova) gets +-2 pi here.
+    position = np.column_stack([np.where(np.isfinite(r.q_min), r.q_min, -2 * math.pi),
+                                np.where(np.isfinite(r.q_max), r.q_max, 2 * math.pi)])
+    traj = cubearm.plan(r, via, current_limit=None, limits={"position": position})
     # the limits at 1 kHz, sampled here (Trajectory.check also predicts the motor current,
     # which an arm without a motor model cannot)
     t = np.arange(0.0, traj.duration, 1e-3)
