@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pytest
 
 import cubearm
 
@@ -98,3 +99,29 @@ def test_mistakes_exit_2_with_one_line_and_write_nothing(tmp_path: Path) -> None
                    '<child link="b"/><limit lower="0" upper="1" effort="1" velocity="1"/></joint></robot>')
     p = run("robot", "import-urdf", str(bad), "-o", str(out))
     assert p.returncode == 2 and 'joint name="j"' in p.stderr, p.stderr
+
+
+def test_what_needs_a_motor_model_says_which_joint_lacks_it() -> None:
+    r = cubearm.Robot.from_urdf(UR5, tip_link="tool0")
+    assert not r.has_motor_model
+    q = np.zeros(6)
+    # kinematics and dynamics need none
+    assert r.fk(q).shape == (4, 4) and r.rnea(q, q, q).shape == (6,)
+    via = np.array([q, q + 0.2])
+    with pytest.raises(cubearm.ModelError, match=r"joint 1 \(shoulder_pan_joint\) motor: missing"):
+        cubearm.plan(r, via, current_limit=25.0)
+    traj = cubearm.plan(r, via, current_limit=None)
+    from cubearm.simulate import simulate
+
+    with pytest.raises(cubearm.ModelError, match=r"joint 1 \(shoulder_pan_joint\) motor: missing"):
+        simulate(traj, "powercube")
+    assert simulate(traj, "ideal", clean=True).q.shape[1] == 6
+
+
+def test_robot_show_of_a_urdf() -> None:
+    xarm = urdf("xarm_description/urdf/xarm7.urdf")
+    p = run("robot", "show", "--toml", "--robot", str(xarm))
+    assert p.returncode == 0, p.stderr
+    same(cubearm.Robot.from_toml(p.stdout, "xarm7.toml").to_dict(), cubearm.Robot.from_urdf(xarm).to_dict())
+    p = run("robot", "show", "--json", "--robot", str(xarm))
+    assert p.returncode == 0 and '"dof": 7' in p.stdout, p.stderr

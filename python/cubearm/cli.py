@@ -226,6 +226,10 @@ def cmd_robot_show(args: argparse.Namespace) -> int:
     if args.toml:
         if args.robot in builtin_names():
             sys.stdout.write(builtin_toml(args.robot))
+        elif args.robot.lower().endswith(".urdf"):  # the robot file its import would write
+            from .urdf import import_urdf
+
+            sys.stdout.write(import_urdf(args.robot).robot_file)
         else:
             Robot.load(args.robot)  # a robot file, not just any text
             sys.stdout.write(read_text(args.robot, "robot file"))
