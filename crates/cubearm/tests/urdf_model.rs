@@ -266,3 +266,86 @@ fn a_missing_file_names_it() {
         .to_string();
     assert!(e.starts_with("/no/such/arm.urdf: (file):"), "{e}");
 }
+
+/// Every arm the import test reads (example-robot-data) also becomes a valid model and robot,
+/// and its robot file reads back to it.
+#[test]
+fn every_example_robot_data_arm_is_a_model() {
+    let cases: &[(&str, Option<&str>, &str, usize)] = &[
+        ("ur_description/urdf/ur3_robot.urdf", None, "tool0", 6),
+        ("ur_description/urdf/ur3_gripper.urdf", None, "tool0", 6),
+        ("ur_description/urdf/ur5_gripper.urdf", None, "tool0", 6),
+        ("ur_description/urdf/ur10_robot.urdf", None, "tool0", 6),
+        (
+            "panda_description/urdf/panda_collision.urdf",
+            None,
+            "panda_hand_tcp",
+            7,
+        ),
+        (
+            "kinova_description/robots/kinova.urdf",
+            None,
+            "j2s6s200_end_effector",
+            6,
+        ),
+        ("z1_description/urdf/z1.urdf", None, "gripperMover", 7),
+        ("so_arm_description/urdf/so100.urdf", None, "jaw", 6),
+        (
+            "so_arm_description/urdf/so101.urdf",
+            None,
+            "gripper_frame_link",
+            5,
+        ),
+        (
+            "talos_data/robots/talos_left_arm.urdf",
+            None,
+            "gripper_left_base_link",
+            6,
+        ),
+        (
+            "double_pendulum_description/urdf/double_pendulum_simple.urdf",
+            None,
+            "link3",
+            2,
+        ),
+        (
+            "finger_edu_description/robots/finger_edu.urdf",
+            None,
+            "finger_tip_link",
+            3,
+        ),
+        ("asr_twodof_description/urdf/TwoDofs.urdf", None, "Tip", 2),
+        (
+            "b1_description/urdf/b1-z1.urdf",
+            Some("link00"),
+            "gripperMover",
+            7,
+        ),
+        (
+            "baxter_description/urdf/baxter.urdf",
+            Some("left_arm_mount"),
+            "left_gripper_base_link",
+            7,
+        ),
+        (
+            "tiago_description/robots/tiago.urdf",
+            Some("torso_lift_link"),
+            "arm_tool_link",
+            7,
+        ),
+    ];
+    for &(rel, base, tip, dof) in cases {
+        let opts = UrdfOptions {
+            base_link: base.map(str::to_string),
+            tip_link: Some(tip.into()),
+            ..Default::default()
+        };
+        let arm = import_urdf_file(&erd(rel), &opts).unwrap_or_else(|e| panic!("{rel}: {e}"));
+        let (model, text) = imported_robot_file(&arm).unwrap_or_else(|e| panic!("{rel}: {e}"));
+        assert_eq!(model.dof(), dof, "{rel}");
+        let back = Model::from_toml(&text, rel).unwrap_or_else(|e| panic!("{rel}: {e}"));
+        let w = model_diff(&model, &back, rel);
+        assert!(w <= TOL, "{rel}: robot file differs by {w:e}");
+        Robot::new(model).unwrap_or_else(|e| panic!("{rel}: {e}"));
+    }
+}
