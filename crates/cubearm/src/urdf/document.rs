@@ -7,8 +7,10 @@
 //! here names the element, its name attribute, the attribute and the line.
 //!
 //! Only what a serial-arm model needs is read: links (inertial, collision), joints (type,
-//! origin, parent, child, axis, limit, dynamics, mimic). Other elements (visual, material,
-//! gazebo, transmission, ros2_control, ...) are ignored, as URDF tools do.
+//! origin, parent, child, axis, limit, dynamics, mimic), and the `<cubearm:robot>`,
+//! `<cubearm:limits>` and `<cubearm:motor>` elements of cubearm's own export (namespace
+//! [`CUBEARM_NS`]: values URDF has no element for). Other elements (visual, material, gazebo,
+//! transmission, ros2_control, ...) are ignored, as URDF tools do.
 
 use crate::error::{Error, Result};
 use crate::kinematics::{rpy_to_matrix, Frame};
