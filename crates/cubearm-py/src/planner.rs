@@ -270,7 +270,10 @@ fn spline_current<'py>(
         if s.joints() != n {
             return Err(input(
                 py,
-                format!("spline: expected {n} joints (the robot's), got {}", s.joints()),
+                format!(
+                    "spline: expected {n} joints (the robot's), got {}",
+                    s.joints()
+                ),
             ));
         }
         let (vel, total): (Vec<f64>, Vec<f64>) = py.detach(|| {
