@@ -45,7 +45,8 @@ def _fmt(a: Any, p: int = 4) -> str:
     return np.array2string(np.asarray(a, dtype=float) + 0.0, precision=p, separator=", ", suppress_small=True)
 
 
-def run_demo(out: Path, robot_name: str | None = None, quiet: bool = False, task_path: str | None = None) -> int:
+def run_demo(out: Path, robot_name: str | None = None, quiet: bool = False, task_path: str | None = None,
+             tip_link: str | None = None) -> int:
     """Runs the demo and writes the report into ``out``; returns the exit status.
 
     Args:
@@ -55,9 +56,15 @@ def run_demo(out: Path, robot_name: str | None = None, quiet: bool = False, task
         quiet: no progress bar (there is none when stderr is not a terminal either).
         task_path: a task file (``None``: the built-in pick-and-place task, which is written for
             the paper's arm).
+        tip_link: with a URDF ``robot_name``, the tip link (the tool frame; default: the single
+            leaf link).
     """
+    from .errors import InputError
+
+    if tip_link is not None and not (robot_name or "").lower().endswith(".urdf"):
+        raise InputError("--tip LINK chooses the tip link of a URDF; give --robot ARM.urdf with it")
     with stages(STAGES, quiet) as st:
-        return _run(out, robot_name, st, task_path)
+        return _run(out, robot_name, st, task_path, tip_link)
 
 
 def _load_task(robot: Robot | None, task_path: str | None) -> Any:
@@ -87,7 +94,7 @@ def _unit(robot: Robot, j: int) -> tuple[float, str]:
     return (1e3, "mm") if robot.joint_kinds[j] == "prismatic" else (180.0 / np.pi, "deg")
 
 
-def _run(out: Path, robot_name: str | None, st: Stages, task_path: str | None) -> int:
+def _run(out: Path, robot_name: str | None, st: Stages, task_path: str | None, tip_link: str | None) -> int:
     from .control import PAPER_PERIOD, PAPER_POLES, design_gains
     from .report.document import write_report
     from .report.fig2 import fig2
@@ -102,7 +109,9 @@ def _run(out: Path, robot_name: str | None, st: Stages, task_path: str | None) -
     timings: list[tuple[str, float]] = []
     t_all = time.perf_counter()
     print(f"cubearm demo -> {out}/")
-    given = Robot.load(robot_name) if robot_name is not None else None
+    given = None
+    if robot_name is not None:
+        given = Robot.from_urdf(robot_name, tip_link=tip_link) if tip_link else Robot.load(robot_name)
     task = _step(f"load the arm and the task ({task_path or 'pick_place.toml, built in'})",
                  lambda: _load_task(given, task_path), timings, st)
     robot = task.robot
