@@ -138,5 +138,58 @@ fn varied_states(r: &Robot, n: usize, seed: u64) -> Vec<State> {
         .collect()
 }
 
-criterion_group!(core, benches);
+/// The dense check of a 60 s, 6-joint trajectory at 1 kHz (60 001 samples, every limit and the
+/// current with the arm's dynamics): all cores, and one thread.
+fn trajectory_benches(c: &mut Criterion) {
+    use cubearm::planner::{JointLimits, Limits};
+    use cubearm::spline::Spline;
+    use cubearm::trajectory::{dense_check, dense_check_threads, Trajectory};
+    let r = Robot::powercube6();
+    // 21 via-points of a random walk within the limits, 22 intervals over 60 s
+    let mut s = 0x7ea1u64;
+    let mut unit = move || {
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let m = 20;
+    let mut via = nalgebra::DMatrix::<f64>::zeros(m + 1, 6);
+    for p in 1..=m {
+        for (j, joint) in r.joints.iter().enumerate() {
+            let step = 0.6 * (2.0 * unit() - 1.0);
+            via[(p, j)] = (via[(p - 1, j)] + step).clamp(joint.q_min * 0.8, joint.q_max * 0.8);
+        }
+    }
+    let spline = Spline::new(&via, &vec![60.0 / (m + 2) as f64; m + 2]).unwrap();
+    let traj = Trajectory::from(&spline);
+    let joints = r
+        .joints
+        .iter()
+        .map(|j| JointLimits {
+            velocity: j.actuator.max_velocity,
+            acceleration: j.actuator.max_acceleration,
+            jerk: j.actuator.max_jerk,
+            position_min: j.q_min,
+            position_max: j.q_max,
+            i_gap: j.actuator.igap,
+            kb: j.actuator.kb,
+            km: j.actuator.km,
+            gear: j.actuator.gear_ratio,
+        })
+        .collect();
+    let limits = Limits::new(joints, 25.0).unwrap();
+    let samples = dense_check(&traj, &limits, &r, 1000.0).unwrap().samples;
+    let mut g = c.benchmark_group("dense_check_60s");
+    g.throughput(Throughput::Elements((samples * 6) as u64)); // joint-samples
+    g.bench_function("all_cores", |b| {
+        b.iter(|| dense_check(black_box(&traj), &limits, &r, 1000.0).unwrap())
+    });
+    g.bench_function("one_thread", |b| {
+        b.iter(|| dense_check_threads(black_box(&traj), &limits, &r, 1000.0, 1).unwrap())
+    });
+    g.finish();
+}
+
+criterion_group!(core, benches, trajectory_benches);
 criterion_main!(core);

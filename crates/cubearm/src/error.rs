@@ -30,6 +30,9 @@ pub enum Error {
     /// A planning problem is malformed (limits, via-points, options).
     #[error("planning: {0}")]
     Plan(#[from] crate::planner::PlanError),
+    /// A trajectory is malformed (knots, file) or a sampling request is out of bounds.
+    #[error("trajectory: {0}")]
+    Trajectory(#[from] crate::trajectory::TrajectoryError),
 }
 
 /// Shorthand for results of this crate.

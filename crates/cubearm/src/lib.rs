@@ -14,6 +14,8 @@
 //! * [`spline`]: rest-to-rest cubic splines through via-points, with derivatives w.r.t. the
 //!   interval lengths (III);
 //! * [`planner`]: the time-jerk objective and every constraint family with gradients (III);
+//! * [`trajectory`]: the planned trajectory as a product: evaluation, the dense check of every
+//!   limit with where it is worst, the motor current, JSON in and out;
 //! * [`collision`]: oriented bounding boxes, the separating-axis test, self- and environment
 //!   collision of configurations and trajectories (III);
 //! * [`control`]: discrete pole-placement tracking control and its time-stamped loop (IV);
@@ -43,6 +45,7 @@ pub mod planner;
 pub mod plant;
 mod robot;
 pub mod spline;
+pub mod trajectory;
 pub mod urdf;
 
 #[cfg(test)]

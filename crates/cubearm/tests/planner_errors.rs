@@ -208,6 +208,6 @@ fn problem_errors() {
     let s = prob.spline().clone();
     assert_eq!(
         msg(dense_check(&s, &lim2, 0.0, &NoLoad { joints: 2 })),
-        "rate_hz must be finite and > 0 Hz, got 0"
+        "rate_hz must be a finite number in [1, 100000] Hz, got 0"
     );
 }

@@ -1,7 +1,7 @@
 //! The arm's rigid-body dynamics as the planner's inverse dynamics.
 
 use super::{InverseDynamics, TorquePartials};
-use crate::dynamics::{mass_matrix_into, rnea, rnea_vjp};
+use crate::dynamics::{mass_matrix_into, rnea, rnea_batch, rnea_vjp};
 use crate::model::MAX_DOF;
 use crate::Robot;
 
@@ -12,6 +12,12 @@ impl InverseDynamics for Robot {
 
     fn rnea(&self, q: &[f64], qd: &[f64], qdd: &[f64], tau: &mut [f64]) {
         tau.copy_from_slice(&rnea(self, q, qd, qdd));
+    }
+
+    /// The four-lane [`rnea_batch`] (about twice as fast per state as single calls, the same
+    /// torques bit for bit).
+    fn rnea_batch(&self, q: &[f64], qd: &[f64], qdd: &[f64], tau: &mut [f64]) {
+        rnea_batch(self, q, qd, qdd, tau);
     }
 
     /// `d tau / d qdd` is the mass matrix (CRBA), exactly; `d tau / d qd` by central differences,

@@ -111,7 +111,7 @@ pub fn total_current<D: InverseDynamics + ?Sized>(
     current_of(limits, qd, tau, abs_torque)
 }
 
-pub(super) fn current_of(limits: &Limits, qd: &[f64], tau: &[f64], abs_torque: bool) -> f64 {
+pub(crate) fn current_of(limits: &Limits, qd: &[f64], tau: &[f64], abs_torque: bool) -> f64 {
     limits
         .joints()
         .iter()

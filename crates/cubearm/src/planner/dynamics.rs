@@ -11,6 +11,32 @@ pub trait InverseDynamics {
     /// accelerations `qdd` (rad/s^2) into `tau`.
     fn rnea(&self, q: &[f64], qd: &[f64], qdd: &[f64], tau: &mut [f64]);
 
+    /// Torques of many states: row `r` of the row-major `(n, J)` slices `q` (rad), `qd`
+    /// (rad/s), `qdd` (rad/s^2) into row `r` of `tau` (N m). The default calls
+    /// [`InverseDynamics::rnea`] row by row; override it where a batch is faster (the arm does:
+    /// four states per pass, bit-for-bit the single calls). The dense check uses it.
+    ///
+    /// # Panics
+    /// When the slices' lengths differ or are not a multiple of `J`.
+    fn rnea_batch(&self, q: &[f64], qd: &[f64], qdd: &[f64], tau: &mut [f64]) {
+        let nj = self.joints();
+        assert!(
+            q.len() % nj == 0
+                && qd.len() == q.len()
+                && qdd.len() == q.len()
+                && tau.len() == q.len(),
+            "rnea_batch: q, qd, qdd and tau must have the same length, a multiple of {nj}"
+        );
+        for (((q, qd), qdd), tau) in q
+            .chunks_exact(nj)
+            .zip(qd.chunks_exact(nj))
+            .zip(qdd.chunks_exact(nj))
+            .zip(tau.chunks_exact_mut(nj))
+        {
+            self.rnea(q, qd, qdd, tau);
+        }
+    }
+
     /// Torques and their partial derivatives w.r.t. `q`, `qd`, `qdd` into `out`.
     ///
     /// The default uses [`central_differences`] (`6 J + 1` calls of [`InverseDynamics::rnea`]);

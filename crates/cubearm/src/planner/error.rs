@@ -1,6 +1,7 @@
 //! Errors of the planner: invalid limits, weights or options, mismatched sizes.
 
 use crate::spline::SplineError;
+use crate::trajectory::TrajectoryError;
 use std::fmt;
 
 /// Why a planner input was rejected. Joints are numbered from 1 as in the paper (`joint 1` is
@@ -65,6 +66,8 @@ pub enum PlanError {
     },
     /// The spline could not be built (wrong `h`, bad via-points).
     Spline(SplineError),
+    /// A trajectory operation failed (e.g. a dense check's rate out of range).
+    Trajectory(TrajectoryError),
 }
 
 impl fmt::Display for PlanError {
@@ -106,6 +109,7 @@ impl fmt::Display for PlanError {
                 "via[{point}] joint {joint}: position {value} rad outside the limits [{min}, {max}]"
             ),
             Self::Spline(e) => write!(f, "{e}"),
+            Self::Trajectory(e) => write!(f, "{e}"),
         }
     }
 }
@@ -114,8 +118,15 @@ impl std::error::Error for PlanError {
     fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
         match self {
             Self::Spline(e) => Some(e),
+            Self::Trajectory(e) => Some(e),
             _ => None,
         }
+    }
+}
+
+impl From<TrajectoryError> for PlanError {
+    fn from(e: TrajectoryError) -> Self {
+        Self::Trajectory(e)
     }
 }
 

@@ -6,7 +6,8 @@
 //!   Jacobian: [`velocity`], [`acceleration`], [`jerk`], [`position()`],
 //!   [`current_candidates`] (the paper's `t*_i` method) and [`current_dense`].
 //! * [`Problem`]: builds the spline once per `h` and stacks everything, reusing buffers.
-//! * [`dense_check()`]: validation by dense sampling.
+//! * [`dense_check()`]: validation by dense sampling of a spline (the check itself lives in
+//!   [`crate::trajectory::dense_check`]).
 //!
 //! Every family has a row count independent of `h` (needed by SQP solvers): extremes that
 //! may or may not exist inside an interval are folded into a per-interval maximum.
@@ -24,6 +25,8 @@ mod position;
 mod problem;
 
 pub use candidates::{t_star, Candidate, CandidateKind};
+#[cfg(test)]
+pub(crate) use current::current_of;
 pub use current::{current_candidates, current_dense, current_rows, total_current, CurrentScratch};
 pub use dense_check::{dense_check, DenseReport};
 pub use dynamics::{central_differences, InverseDynamics, NoLoad, TorquePartials};

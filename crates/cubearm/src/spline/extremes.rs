@@ -61,7 +61,7 @@ impl Roots {
         &self.s[..self.len]
     }
 
-    fn push(&mut self, r: f64) {
+    pub(crate) fn push(&mut self, r: f64) {
         self.s[self.len] = r;
         self.len += 1;
     }
@@ -197,7 +197,7 @@ impl Spline {
     }
 }
 
-fn ordered(a: Extremum, b: Extremum) -> Range {
+pub(crate) fn ordered(a: Extremum, b: Extremum) -> Range {
     if b.value < a.value {
         Range { min: b, max: a }
     } else {
@@ -205,7 +205,7 @@ fn ordered(a: Extremum, b: Extremum) -> Range {
     }
 }
 
-fn widen(mut r: Range, e: Extremum) -> Range {
+pub(crate) fn widen(mut r: Range, e: Extremum) -> Range {
     if e.value < r.min.value {
         r.min = e;
     }

@@ -53,8 +53,10 @@ mod extremes;
 mod gradient;
 mod tridiag;
 
+pub(crate) use basis::basis;
 pub use error::SplineError;
 pub use eval::Samples;
+pub(crate) use extremes::{ordered, quadratic_roots, widen};
 pub use extremes::{Extremum, Place, Range, Roots};
 pub use gradient::SplineGradient;
 
