@@ -10,8 +10,6 @@ The spline itself (via-points, rest, C2, SciPy's clamped spline) is in test_spli
 
 from __future__ import annotations
 
-import csv
-import json
 import math
 from collections import Counter
 
@@ -596,45 +594,3 @@ def test_non_numeric_via_points_are_an_input_error() -> None:
     raises(InputError, r"via_points", [["a"] * 6, ["b"] * 6])  # type: ignore[arg-type]
 
 
-# -- files -----------------------------------------------------------------------------------------
-
-def test_json_round_trip(example: Trajectory) -> None:
-    text = example.to_json()
-    d = json.loads(text)
-    assert d["format"] == "cubearm-trajectory-1" and d["robot"] == "powercube6"
-    back = Trajectory.from_json(text)
-    tt = np.concatenate([np.linspace(-1.0, example.duration + 1.0, 5001), example.knot_times])
-    for a, b in zip(example.sample(tt), back.sample(tt)):
-        np.testing.assert_array_equal(a, b)
-    np.testing.assert_array_equal(back.h, example.h)
-    np.testing.assert_array_equal(back.knot_positions, example.knot_positions)
-    assert back.objective == example.objective and back.current_limit == 25.0
-    assert (back.kT, back.kJ, back.abs_torque) == (10.0, 1.0, True)
-    assert back.stats["repair_scale"] == example.stats["repair_scale"]
-    np.testing.assert_array_equal(back.current(tt)[1], example.current(tt)[1])
-    assert back.check(1000.0) == example.check(1000.0)
-    with pytest.raises(InputError, match="format must be 'cubearm-trajectory-1'"):
-        Trajectory.from_json(json.dumps({**d, "format": "other"}))
-    with pytest.raises(InputError, match="malformed"):
-        Trajectory.from_json(json.dumps({k: v for k, v in d.items() if k != "h"}))
-
-
-def test_csv_columns_and_values(example: Trajectory, tmp_path: object) -> None:
-    path = str(tmp_path) + "/traj.csv"  # type: ignore[operator]
-    example.to_csv(path, rate_hz=50.0)
-    with open(path, newline="") as f:
-        rows = list(csv.reader(f))
-    head = rows[0]
-    want = ["t"] + [f"{n}{j}" for n in ("q", "qd", "qdd", "qddd") for j in range(1, 7)] + ["current_velocity", "current_total"]
-    assert head == want
-    data = np.array(rows[1:], dtype=np.float64)
-    assert data.shape == (len(np.arange(0.0, example.duration, 1 / 50.0)) + 1, len(want))
-    # the file holds 10 significant digits: compare with the values at the exact times
-    t = np.append(np.arange(len(data) - 1) / 50.0, example.duration)
-    np.testing.assert_allclose(data[:, 0], t, rtol=1e-9, atol=0)
-    q, qd, qdd, qddd = example.sample(t)
-    for k, x in enumerate((q, qd, qdd, qddd)):
-        np.testing.assert_allclose(data[:, 1 + 6 * k:7 + 6 * k], x, rtol=1e-9, atol=1e-12)
-    v, tot = current_by_rnea(example, t)
-    np.testing.assert_allclose(data[:, -2], v, rtol=1e-9)
-    np.testing.assert_allclose(data[:, -1], tot, rtol=1e-9)

@@ -443,7 +443,7 @@ class CollisionModel:
         """See :func:`check_collisions`."""
         m = _bounds.SWEEP_MARGIN_M.check(margin, "margin")  # > 0: it sets the step
         v = None if v_max is None else self._v_max(v_max)
-        d = self._m.first_collision_along_spline(traj._s, v, _env_arrays(env), m)
+        d = self._m.first_collision_along_trajectory(traj._t, v, _env_arrays(env), m)
         hit = d["hit"]
         common: dict[str, Any] = dict(margin=m, step=float(d["step"]), samples=int(d["samples"]),
                       v_max=np.asarray(d["v_max"]), duration=traj.duration)

@@ -26,13 +26,11 @@ from . import _bounds, _native
 from .errors import InputError, PlanningError
 from .limits import LIMIT_KEYS, Limits
 from .robot import Robot
-from .trajectory import Trajectory
+from .trajectory import CHECK_TOL, Trajectory
 
 Array = NDArray[np.float64]
 
 H_MIN, H_MAX = 0.001, 20.0  # s, the paper's bounds on every interval
-#: Relative slack of the dense check: a ratio up to 1 + CHECK_TOL passes.
-CHECK_TOL = 1e-6
 
 
 def _via(robot: Robot, via_points: ArrayLike) -> Array:

@@ -138,7 +138,7 @@ def simulate(
     seed = _bounds.integer(seed, "seed")
     ce = (_bounds.number(current_error[0], "current_error[0]", "A"), _bounds.number(current_error[1], "current_error[1]", "A"))
     g = design_gains(period, poles)  # validates period and poles
-    d = _native.simulate(trajectory.robot._r, trajectory._s, plant, trajectory.duration + settle,
+    d = _native.simulate(trajectory.robot._r, trajectory._t, plant, trajectory.duration + settle,
                          float(period), g.poles_continuous, off.tolist(), int(seed), bool(saturation),
                          bool(adapt_period), bool(clean), ce)
     return Run(plant=plant, t=np.asarray(d["t"]), q_ref=np.asarray(d["q_ref"]), qd_ref=np.asarray(d["qd_ref"]),

@@ -1,12 +1,30 @@
-"""A planned trajectory: the rest-to-rest cubic spline through the via-points, its limits and
-settings, with sampling, the predicted motor current, the dense limit check and files."""
+"""A planned trajectory: a C2 piecewise-cubic joint trajectory through via-points, at rest at
+both ends, with its limits and settings; sampling, the predicted motor current, the dense check
+of every limit, collisions, and files (JSON ``cubearm-trajectory-2``, CSV).
+
+The trajectory is the core's (``cubearm._native.Trajectory``, Rust): knot times (s), knot
+positions (rad) and knot accelerations (rad/s^2) per joint, and which knots are the real
+via-points. The paper's class has two inserted *virtual* knots (second and second-to-last) and
+is built from via-points and interval lengths; a planner may insert any number of knots
+(:meth:`Trajectory.from_native`). SI units throughout.
+
+>>> import numpy as np, cubearm
+>>> robot = cubearm.Robot.powercube6()
+>>> via = np.radians([[0, 0, 0, 0, 0, 0], [20, -30, 40, 0, 10, 0]])
+>>> t = cubearm.Trajectory(robot, via, [0.5, 2.0, 0.5], cubearm.Limits.from_robot(robot), 25.0, 10.0, 1.0)
+>>> t.duration, t.via_times.tolist()
+(3.0, [0.0, 3.0])
+>>> t.check(1000.0)["ok"]
+True
+>>> print(t.scaled(0.2).check(1000.0)["worst"]["message"])
+jerk limit of joint 3 exceeded by 168% at t = 0.000 s (139.626 rad/s^3, limit 52.0108 rad/s^3)
+"""
 
 from __future__ import annotations
 
-import dataclasses
 import json
-from dataclasses import dataclass, field
-from typing import Any
+import math
+from typing import Any, Mapping
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -14,101 +32,265 @@ from numpy.typing import ArrayLike, NDArray
 from . import _bounds, _native
 from ._io import write_atomic
 from .errors import InputError
-from .limits import LIMIT_KEYS, Limits
+from .limits import Limits
 from .robot import Robot
 
 Array = NDArray[np.float64]
 
+#: Relative slack of the dense check: a ratio up to 1 + CHECK_TOL passes (``check()["ok"]``).
+CHECK_TOL = 1e-6
 
-@dataclass
+_SAME: Any = object()  # "keep the trajectory's own value" for keyword defaults
+
+
+def _flag(value: Any, name: str) -> bool:
+    if not isinstance(value, (bool, np.bool_)):
+        raise InputError(f"{name}: expected True or False, got {type(value).__name__} {value!r}")
+    return bool(value)
+
+
+def _current_limit(value: Any) -> float | None:
+    if value is None:
+        return None
+    x = _bounds.number(value, "current_limit", "A")
+    if not (math.isfinite(x) and x > 0):
+        raise InputError(f"current_limit must be finite and > 0 A (or None), got {x:g}")
+    return x
+
+
+def _times(t: ArrayLike) -> tuple[Array, bool]:
+    """``t`` as a flat float array and whether it was a scalar."""
+    try:
+        ta = np.asarray(t, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InputError(f"t: expected a time or an array of times (s), got {type(t).__name__}") from None
+    return np.atleast_1d(ta).ravel(), ta.ndim == 0
+
+
 class Trajectory:
-    """A planned trajectory: the spline, its settings and how it was found.
+    """A planned trajectory: the knots, the limits it was planned under, its settings and how it
+    was found.
 
-    Times in s, positions in rad. ``knot_times``/``knot_positions`` include the two virtual
-    knots (second and second-to-last); ``via_times`` are the times of the real via-points.
+    Build the paper's class with ``Trajectory(robot, via_points, h, limits, current_limit, kT,
+    kJ)``, any class from a core trajectory with :meth:`from_native` or :meth:`from_knots`, or
+    read one with :meth:`from_json`.
 
-    ``stats`` (from :func:`cubearm.plan`): ``solver``, ``iterations`` (of the attempt returned),
-    ``iterations_all_attempts``, ``evaluations``, ``message``, ``wall_time_s``, ``solve_time_s``,
-    ``check_time_s``, ``repair_scale`` (the uniform slow-down, 1 if none),
-    ``objective_before_repair``, ``current_mode`` (``candidates``, ``candidates (restarted)``,
-    ``dense`` or ``dense (fallback from candidates)``) and ``t_star`` (s).
+    Attributes:
+        robot: the arm (motor model and dynamics of :meth:`current` and :meth:`check`).
+        limits: the :class:`Limits` it was planned under (what :meth:`check` checks by default).
+        current_limit: total current limit, A, or ``None``.
+        kT, kJ: the planner's weights (NaN when unknown). abs_torque: the current's torque term
+            ``|tau|`` (True) or the paper's signed ``tau``.
+        objective: the planner's objective (NaN when unknown).
+        settings: further planner settings (e.g. ``method``), JSON values.
+        stats (from :func:`cubearm.plan`): ``solver``, ``iterations`` (of the attempt returned),
+            ``iterations_all_attempts``, ``evaluations``, ``message``, ``wall_time_s``,
+            ``solve_time_s``, ``check_time_s``, ``repair_scale`` (the uniform slow-down, 1 if
+            none), ``objective_before_repair``, ``current_mode`` and ``t_star`` (s).
     """
 
     robot: Robot
-    via_points: Array
-    h: Array
     limits: Limits
     current_limit: float | None
     kT: float
     kJ: float
-    abs_torque: bool = True
-    objective: float = float("nan")
-    stats: dict[str, Any] = field(default_factory=dict)
+    abs_torque: bool
+    objective: float
+    settings: dict[str, Any]
+    stats: dict[str, Any]
 
-    def __post_init__(self) -> None:
-        self.h = np.asarray(self.h, dtype=np.float64)
-        self._s = _native.Spline(np.ascontiguousarray(self.via_points, dtype=np.float64), self.h.tolist())
+    def __init__(self, robot: Robot, via_points: ArrayLike, h: ArrayLike, limits: Limits,
+                 current_limit: float | None, kT: float, kJ: float, abs_torque: bool = True,
+                 objective: float = float("nan"), stats: dict[str, Any] | None = None) -> None:
+        """The paper's class: the rest-to-rest cubic spline through ``via_points`` ((m + 1, n),
+        rad) with interval lengths ``h`` ((m + 2,), s; two virtual knots)."""
+        try:
+            v = np.ascontiguousarray(via_points, dtype=np.float64)
+            hs = [float(x) for x in np.asarray(h, dtype=np.float64).ravel()]
+        except (TypeError, ValueError):
+            raise InputError("via_points and h must be arrays of numbers (rad, s)") from None
+        self._setup(_native.Trajectory.paper(v, hs), robot, limits, current_limit, kT, kJ, abs_torque,
+                    objective, stats, None)
+
+    def _setup(self, native: Any, robot: Robot, limits: Limits | None, current_limit: float | None, kT: float,
+               kJ: float, abs_torque: bool, objective: float, stats: dict[str, Any] | None,
+               settings: Mapping[str, Any] | None) -> None:
+        if not isinstance(robot, Robot):
+            raise InputError(f"robot: expected a cubearm.Robot, got {type(robot).__name__}")
+        self._t = native
+        self.robot = robot
+        if native.joints != len(robot.q_min):
+            raise InputError(f"trajectory: {native.joints} joints, but the robot {robot.name!r} has {len(robot.q_min)}")
+        self.limits = limits if limits is not None else Limits.from_robot(robot)
+        if not isinstance(self.limits, Limits):
+            raise InputError(f"limits: expected a cubearm.Limits, got {type(self.limits).__name__}")
+        self.current_limit = _current_limit(current_limit)
+        self.kT = _bounds.number(kT, "kT")
+        self.kJ = _bounds.number(kJ, "kJ")
+        self.abs_torque = _flag(abs_torque, "abs_torque")
+        self.objective = _bounds.number(objective, "objective")
+        self.stats = dict(stats or {})
+        self.settings = dict(settings or {})
+
+    @classmethod
+    def from_native(cls, native: Any, robot: Robot, *, limits: Limits | None = None,
+                    current_limit: float | None = None, kT: float = float("nan"), kJ: float = float("nan"),
+                    abs_torque: bool = True, objective: float = float("nan"), stats: dict[str, Any] | None = None,
+                    settings: Mapping[str, Any] | None = None) -> "Trajectory":
+        """Wraps a core trajectory (``cubearm._native.Trajectory``, any knot class) with its
+        robot and metadata; ``limits`` default to the robot's."""
+        if not isinstance(native, _native.Trajectory):
+            raise InputError(f"native: expected a cubearm._native.Trajectory, got {type(native).__name__}")
+        t = cls.__new__(cls)
+        t._setup(native, robot, limits, current_limit, kT, kJ, abs_torque, objective, stats, settings)
+        return t
+
+    @classmethod
+    def from_knots(cls, robot: Robot, times: ArrayLike, positions: ArrayLike, accelerations: ArrayLike,
+                   via_knots: ArrayLike, **metadata: Any) -> "Trajectory":
+        """A trajectory from its knots: ``times`` (k,) s from 0, strictly increasing;
+        ``positions`` (k, n) rad; ``accelerations`` (k, n) rad/s^2 (zero at both ends);
+        ``via_knots``: indices of the real via-points (first 0, last k - 1). The knots must form
+        a rest-to-rest C2 trajectory (InputError naming the knot and joint otherwise);
+        ``metadata`` as in :meth:`from_native`."""
+        try:
+            tt = [float(x) for x in np.asarray(times, dtype=np.float64).ravel()]
+            p = np.ascontiguousarray(positions, dtype=np.float64)
+            a = np.ascontiguousarray(accelerations, dtype=np.float64)
+            via = [_bounds.integer(k, "via_knots[]") for k in np.asarray(via_knots).ravel()]
+        except (TypeError, ValueError):
+            raise InputError("times, positions, accelerations and via_knots must be arrays of numbers") from None
+        if any(k < 0 for k in via):
+            raise InputError(f"via_knots: knot indices must be >= 0, got {via}")
+        return cls.from_native(_native.Trajectory(tt, p, a, via), robot, **metadata)
 
     def retimed(self, h: ArrayLike, objective: float = float("nan")) -> "Trajectory":
-        """The same via-points, limits and settings with interval lengths ``h`` (s)."""
-        return dataclasses.replace(self, h=np.asarray(h, dtype=np.float64), objective=objective, stats={})
+        """The paper's class through the same via-points, with interval lengths ``h`` (s); the
+        same limits and settings, no stats. (For any class, :meth:`scaled` slows down.)"""
+        if not self.is_paper_class:
+            raise InputError("retimed: new interval lengths need the paper's class; use scaled(c) to slow down")
+        t = Trajectory(self.robot, self.via_points, h, self.limits, self.current_limit, self.kT, self.kJ,
+                       self.abs_torque, objective)
+        t.settings = dict(self.settings)
+        return t
+
+    def scaled(self, c: float) -> "Trajectory":
+        """The same path ``c`` times slower (``c`` > 0): times ``c t``, velocities ``/ c``,
+        accelerations ``/ c^2``, jerks ``/ c^3``; the same limits and settings, no stats."""
+        k = _bounds.number(c, "c")
+        return Trajectory.from_native(self._t.scaled(k), self.robot, limits=self.limits,
+                                      current_limit=self.current_limit, kT=self.kT, kJ=self.kJ,
+                                      abs_torque=self.abs_torque, settings=self.settings)
+
+    def __repr__(self) -> str:
+        return (f"Trajectory({self.robot.name!r}, {self.dof} joints, {len(self.via_knots)} via-points, "
+                f"{len(self.knot_times)} knots, {self.duration:.6g} s)")
 
     # -- shape of the trajectory ----------------------------------------------------------------
     @property
+    def dof(self) -> int:
+        """Number of joints."""
+        return int(self._t.joints)
+
+    @property
+    def is_paper_class(self) -> bool:
+        """Whether it is the paper's class (two virtual knots, second and second-to-last)."""
+        return bool(self._t.is_paper_class)
+
+    @property
     def knot_times(self) -> Array:
-        """Knot times (virtual knots included), s, (m + 3,)."""
-        return np.asarray(self._s.knot_times)
+        """Knot times (inserted knots included), s, (k,)."""
+        return np.asarray(self._t.knot_times)
 
     @property
     def knot_positions(self) -> Array:
-        """Knot positions (virtual knots included), rad, (m + 3, 6)."""
-        return np.asarray(self._s.knot_positions)
+        """Knot positions (inserted knots included), rad, (k, n)."""
+        return np.asarray(self._t.knot_positions)
+
+    @property
+    def knot_accelerations(self) -> Array:
+        """Knot accelerations, rad/s^2, (k, n); zero at both ends."""
+        return np.asarray(self._t.knot_accelerations)
+
+    @property
+    def h(self) -> Array:
+        """Interval lengths between knots, s, (k - 1,) (the paper's ``h``: m + 2 of them)."""
+        return np.asarray(self._t.intervals)
+
+    @property
+    def via_knots(self) -> list[int]:
+        """Knot indices of the real via-points."""
+        return list(self._t.via_knots)
+
+    @property
+    def via_points(self) -> Array:
+        """The real via-points, rad, (m + 1, n)."""
+        return self.knot_positions[self.via_knots]
 
     @property
     def via_times(self) -> Array:
         """Times of the real via-points, s, (m + 1,)."""
-        t = self.knot_times
-        return np.concatenate([[t[0]], t[2:-2], [t[-1]]])
+        return self.knot_times[self.via_knots]
 
     @property
     def duration(self) -> float:
         """Total duration, s."""
-        return float(self._s.duration)
+        return float(self._t.duration)
 
     def integrated_squared_jerk(self) -> Array:
         """integral(jerk_j^2) dt per joint, rad^2/s^5."""
-        return np.asarray(self._s.squared_jerk())
+        return np.asarray(self._t.squared_jerk())
 
     def sample(self, t: ArrayLike) -> tuple[Array, Array, Array, Array]:
         """Position (rad), velocity (rad/s), acceleration (rad/s^2), jerk (rad/s^3) at times
-        ``t`` (s), each (k, 6) (or (6,) for a scalar ``t``); at rest outside [0, duration]."""
-        ta = np.asarray(t, dtype=np.float64)
-        out = self._s.sample(np.atleast_1d(ta).ravel().tolist())
-        if ta.ndim == 0:
+        ``t`` (s), each (k, n) (or (n,) for a scalar ``t``); at rest outside [0, duration].
+        At most 2e7 joint-samples per call."""
+        ta, scalar = _times(t)
+        out = self._t.sample(ta.tolist())
+        if scalar:
             return tuple(np.asarray(o)[0] for o in out)  # type: ignore[return-value]
         return tuple(np.asarray(o) for o in out)  # type: ignore[return-value]
 
     def current(self, t: ArrayLike) -> tuple[Array, Array]:
         """Predicted total motor current at times ``t`` (s), A: the Igap + velocity part
         (the paper's dash-dot line) and the total with the torque term (dashed line)."""
-        ta = np.atleast_1d(np.asarray(t, dtype=np.float64)).ravel()
-        v, tot = _native.spline_current(self.robot._r, self._s, ta.tolist(), self.abs_torque)
+        ta, _ = _times(t)
+        v, tot = _native.trajectory_current(self.robot._r, self._t, ta.tolist(), self.abs_torque)
         return np.asarray(v), np.asarray(tot)
 
     @property
     def t_star(self) -> Array:
-        """The paper's t*_i: per interval, where the weighted velocity sum peaks, s, (m + 2,)."""
-        return np.array([t for t, _, _ in _native.spline_t_star(self.robot._r, self._s)])
+        """The paper's t*_i: per interval, where the weighted velocity sum peaks, s, (m + 2,)
+        (paper class only)."""
+        return np.array([t for t, _, _ in _native.trajectory_t_star(self.robot._r, self._t)])
 
-    def check(self, rate_hz: float = 1000.0) -> dict[str, Any]:
-        """Dense check at ``rate_hz``: the largest ratio to every limit (<= 1 passes), joint by
-        joint for velocity, acceleration, jerk and position (position: distance from the range's
-        centre over its half-width), and the full current (with |torque|) over its limit."""
-        _bounds.samples("rate_hz", rate_hz, self.duration, joints=self.via_points.shape[1])
-        lim = self.current_limit if self.current_limit is not None else 1e9
-        d = dict(_native.spline_dense_check(self.robot._r, self._s, self.limits.native(), lim, float(rate_hz)))
-        if self.current_limit is None:
-            d["current"] = 0.0
+    def check(self, rate_hz: float = 1000.0, *, limits: Limits | None = None,
+              current_limit: float | None = _SAME) -> dict[str, Any]:
+        """Dense check of every limit at ``rate_hz`` (samples ``k / rate`` and the end), in Rust.
+
+        Args:
+            rate_hz: 1 Hz .. 100 kHz, at most 2e7 joint-samples in all.
+            limits: the limits to check against (default: the ones it was planned under; a run
+                passes the robot's, :meth:`Limits.from_robot`).
+            current_limit: A, or None for no current limit (default: the trajectory's).
+
+        Returns:
+            ``velocity``, ``acceleration``, ``jerk``, ``position``: the largest ratio to the
+            limit per joint (position: distance from the range's centre over its half-width);
+            ``current``: the largest total current (``|tau|`` term) over its limit (0 without
+            one); ``max_current`` (A) and ``max_current_time`` (s); ``samples``, ``rate_hz``;
+            ``peaks``: per family and joint ``{ratio, t, value, limit}``; ``worst``: the largest
+            ratio of all (``family``, ``joint`` from 1 or None, ``ratio``, ``t``, ``value``,
+            ``limit``, ``message`` such as "velocity limit of joint 3 exceeded by 4.1% at
+            t = 2.315 s (...)"); ``ok``: whether every ratio is at most 1 + CHECK_TOL.
+        """
+        _bounds.samples("rate_hz", rate_hz, self.duration, joints=self.dof)
+        lim = self.limits if limits is None else limits
+        if not isinstance(lim, Limits):
+            raise InputError(f"limits: expected a cubearm.Limits, got {type(lim).__name__}")
+        cur = self.current_limit if current_limit is _SAME else _current_limit(current_limit)
+        d = dict(_native.trajectory_check(self.robot._r, self._t, lim.native(), cur, float(rate_hz)))
+        d["ok"] = bool(d["worst"]["ratio"] <= 1 + CHECK_TOL)
         return d
 
     def check_collisions(self, env: Any = None, margin: float = 0.005, v_max: ArrayLike | None = None) -> Any:
@@ -119,54 +301,67 @@ class Trajectory:
         return check_collisions(self, env, margin, v_max)
 
     # -- files ----------------------------------------------------------------------------------
+    def sample_times(self, rate_hz: float) -> Array:
+        """The times the dense check samples at ``rate_hz``: ``k / rate_hz`` up to the duration,
+        and the duration itself, s."""
+        _bounds.samples("rate_hz", rate_hz, self.duration, joints=self.dof)
+        return np.asarray(self._t.sample_times(float(rate_hz)))
+
     def to_csv(self, path: str, rate_hz: float = 100.0) -> None:
         """Writes time, q, qd, qdd, qddd of every joint and the predicted current, sampled at
-        ``rate_hz``, SI units; written whole or not at all."""
+        ``rate_hz`` (the times of :meth:`sample_times`, at most 2e6 rows), SI units; written
+        whole or not at all."""
         _bounds.samples("rate_hz", rate_hz, self.duration, joints=1, cap=_bounds.MAX_CSV_ROWS)
-        t = np.arange(0.0, self.duration, 1.0 / rate_hz)
-        t = np.append(t, self.duration)
+        t = self.sample_times(rate_hz)
         q, qd, qdd, qddd = self.sample(t)
         iv, it = self.current(t)
-        cols = ["t"] + [f"{n}{j}" for n in ("q", "qd", "qdd", "qddd") for j in range(1, 7)] + ["current_velocity", "current_total"]
+        n = self.dof
+        cols = ["t"] + [f"{c}{j}" for c in ("q", "qd", "qdd", "qddd") for j in range(1, n + 1)]
+        cols += ["current_velocity", "current_total"]
         data = np.column_stack([t, q, qd, qdd, qddd, iv, it])
         lines = [",".join(cols)] + [",".join(f"{v:.10g}" for v in row) for row in data]
         write_atomic(path, "\n".join(lines) + "\n")
 
     def to_json(self) -> str:
-        """Knots, h, via-points, limits and settings as JSON; :meth:`from_json` loads it back."""
-        return json.dumps({
-            "format": "cubearm-trajectory-1",
-            "robot": self.robot.name,
-            "via_points": self.via_points.tolist(),
-            "h": self.h.tolist(),
-            "knot_times": self.knot_times.tolist(),
-            "knot_positions": self.knot_positions.tolist(),
-            "duration": self.duration,
-            "objective": self.objective,
-            "settings": {"kT": self.kT, "kJ": self.kJ, "current_limit": self.current_limit,
-                         "abs_torque": self.abs_torque},
-            "limits": {k: getattr(self.limits, k).tolist() for k in LIMIT_KEYS},
-            "stats": {k: v for k, v in self.stats.items() if isinstance(v, (int, float, str, bool, type(None)))},
-        }, indent=1)
+        """The knots, via-points, limits, settings and stats as JSON (format
+        ``cubearm-trajectory-2``, written by the core; numbers read back bit for bit);
+        :meth:`from_json` loads it back."""
+        settings = {"kT": self.kT, "kJ": self.kJ, "abs_torque": self.abs_torque, **self.settings}
+        objective = self.objective if math.isfinite(self.objective) else None
+        return str(self._t.to_json(self.robot.name, self.limits.native(), self.current_limit, objective,
+                                   settings, self.stats))
 
     @classmethod
     def from_json(cls, text: str, robot: Robot | None = None) -> "Trajectory":
-        """A trajectory from :meth:`to_json` output (the robot by name unless given)."""
-        try:
-            d = json.loads(text)
-            if d.get("format") != "cubearm-trajectory-1":
-                raise InputError("trajectory JSON: format must be 'cubearm-trajectory-1'")
-            r = robot if robot is not None else Robot.load(d["robot"])
-            s = d["settings"]
-            return cls(robot=r, via_points=np.asarray(d["via_points"], dtype=np.float64),
-                       h=np.asarray(d["h"], dtype=np.float64),
-                       limits=Limits.from_robot(r, d["limits"]), current_limit=s["current_limit"],
-                       kT=s["kT"], kJ=s["kJ"], abs_torque=s.get("abs_torque", True),
-                       objective=d.get("objective", float("nan")), stats=d.get("stats", {}))
-        except (KeyError, TypeError, ValueError, AttributeError) as e:
-            if isinstance(e, InputError):
-                raise
-            raise InputError(f"trajectory JSON: malformed ({type(e).__name__}: {e})") from None
+        """A trajectory from :meth:`to_json` output (``cubearm-trajectory-2``) or an older
+        ``cubearm-trajectory-1`` file; the robot by its name in the file unless given.
+
+        Raises:
+            InputError: a malformed file, naming the field (``knots.positions[3][1]: expected a
+                number, got null``), or a robot with another number of joints.
+        """
+        if not isinstance(text, str):
+            raise InputError(f"trajectory JSON: expected the file's text (str), got {type(text).__name__}")
+        native, meta = _native.Trajectory.from_json(text)
+        if robot is None:
+            if not meta["robot"]:
+                raise InputError("trajectory JSON: the file names no robot; pass robot=")
+            robot = Robot.load(meta["robot"])
+        settings = dict(meta["settings"])
+        kT, kJ = settings.pop("kT", None), settings.pop("kJ", None)
+        abs_torque = settings.pop("abs_torque", True)
+        for name, v in (("kT", kT), ("kJ", kJ)):
+            if v is not None and (isinstance(v, bool) or not isinstance(v, (int, float))):
+                raise InputError(f"trajectory JSON: settings.{name}: expected a number, got {json.dumps(v)}")
+        if not isinstance(abs_torque, bool):
+            raise InputError(f"trajectory JSON: settings.abs_torque: expected true or false, got {json.dumps(abs_torque)}")
+        lim = meta["limits"]
+        limits = None if lim is None else Limits.from_robot(robot, {k: lim[k] for k in ("velocity", "acceleration", "jerk", "position")})
+        objective = meta["objective"]
+        return cls.from_native(native, robot, limits=limits, current_limit=None if lim is None else lim["current"],
+                               kT=float("nan") if kT is None else float(kT), kJ=float("nan") if kJ is None else float(kJ),
+                               abs_torque=abs_torque, objective=float("nan") if objective is None else objective,
+                               stats=meta["stats"], settings=settings)
 
 
-__all__ = ["Trajectory"]
+__all__ = ["Trajectory", "CHECK_TOL"]

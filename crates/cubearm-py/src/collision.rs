@@ -1,12 +1,12 @@
 //! Collision checking: the robot's boxes against themselves and environment boxes, single or
-//! batch, along a planned spline, and a raw batch OBB-OBB test (for comparisons with FCL).
+//! batch, along a planned trajectory, and a raw batch OBB-OBB test (for comparisons with FCL).
 //!
 //! Bodies are named as in Python: `"base"`, `"link1"` .. `"link<dof>"`, `"env"`.
 
 use crate::arrays::{joint_slice, joint_vector, output};
 use crate::errors::{guard, input, to_py};
 use crate::model::PyRobot;
-use crate::spline::PySpline;
+use crate::trajectory::{robot_joints, PyTrajectory};
 use cubearm::collision::{
     first_collision_along_trajectory, intersect_obb_obb, Body, BoxId, CollisionData,
     CollisionModel, CollisionOptions, Contact, Obb, SkipReason,
@@ -446,16 +446,16 @@ impl PyCollisionModel {
         })
     }
 
-    /// The first collision along a planned spline, checked with the core's bound-based step.
+    /// The first collision along a planned trajectory, checked with the core's bound-based step.
     ///
-    /// `v_max` (rad/s per joint): bounds of the joint speeds; `None` takes the spline's exact
-    /// peak speeds (quadratic per interval) plus 1e-6 relative. Returns a dict: `hit` (None or
-    /// (t s, q (dof,) rad, (a body, a index, b body, b index))), `step` (s), `samples`, `v_max`.
-    #[pyo3(signature = (spline, v_max = None, env = None, margin = 0.005))]
-    fn first_collision_along_spline<'py>(
+    /// `v_max` (rad/s per joint): bounds of the joint speeds; `None` takes the trajectory's
+    /// exact peak speeds (quadratic per interval) plus 1e-6 relative. Returns a dict: `hit` (None
+    /// or (t s, q (dof,) rad, (a body, a index, b body, b index))), `step` (s), `samples`, `v_max`.
+    #[pyo3(signature = (trajectory, v_max = None, env = None, margin = 0.005))]
+    fn first_collision_along_trajectory<'py>(
         &self,
         py: Python<'py>,
-        spline: &PySpline,
+        trajectory: &PyTrajectory,
         v_max: Option<Vec<f64>>,
         env: Option<EnvArrays<'py>>,
         margin: f64,
@@ -464,20 +464,12 @@ impl PyCollisionModel {
             let m = &self.inner;
             let dof = m.model().dof();
             let env = read_env(py, env)?;
-            let s = &spline.inner;
-            if s.joints() != dof {
-                return Err(input(
-                    py,
-                    format!(
-                        "spline: expected {dof} joints (the robot's), got {}",
-                        s.joints()
-                    ),
-                ));
-            }
+            let s = &trajectory.inner;
+            robot_joints(py, m.model(), s)?;
             if let Some(v) = &v_max {
                 joint_vector(py, "v_max", v, dof)?;
             }
-            let v = v_max.unwrap_or_else(|| spline_peak_speeds(s));
+            let v = v_max.unwrap_or_else(|| peak_speeds(s));
             let step = m
                 .trajectory_step(&v, margin)
                 .map_err(|e| to_py(py, e.into()))?;
@@ -521,17 +513,12 @@ impl PyCollisionModel {
     }
 }
 
-/// Per joint, the largest |velocity| of the spline over all intervals (exact: the velocity is
-/// quadratic on each interval), widened by 1e-6 relative and 1e-9 rad/s absolute so that the
-/// bound is strictly positive and survives rounding.
-fn spline_peak_speeds(s: &cubearm::spline::Spline) -> Vec<f64> {
+/// Per joint, the largest |velocity| of the trajectory (exact: the velocity is quadratic on each
+/// interval), widened by 1e-6 relative and 1e-9 rad/s absolute so that the bound is strictly
+/// positive and survives rounding.
+fn peak_speeds(s: &cubearm::trajectory::Trajectory) -> Vec<f64> {
     (0..s.joints())
-        .map(|j| {
-            let peak = (0..s.interval_count())
-                .map(|i| s.velocity_range(i, j).max_abs().value.abs())
-                .fold(0.0, f64::max);
-            peak * (1.0 + 1e-6) + 1e-9
-        })
+        .map(|j| s.peak_speed(j) * (1.0 + 1e-6) + 1e-9)
         .collect()
 }
 

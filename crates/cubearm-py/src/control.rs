@@ -3,7 +3,7 @@
 use crate::arrays::{joint_slice, joint_vector, output, same_rows};
 use crate::errors::{guard, input, to_py};
 use crate::model::PyRobot;
-use crate::spline::PySpline;
+use crate::trajectory::{robot_joints, PyTrajectory};
 use cubearm::control::{design_gains as core_design, run, RunOptions, Saturation};
 use cubearm::plant::{
     module_current, BusTiming, IdealPlant, Plant, PowerCubeConfig, PowerCubePlant,
@@ -29,16 +29,16 @@ fn design_gains(py: Python<'_>, period: f64, poles: [f64; 2]) -> PyResult<([f64;
 }
 
 /// Runs the discrete controller against a simulated plant ("ideal" or "powercube") tracking the
-/// spline, for t_end s; returns the time-stamped signals as arrays (rows = cycles, cols = joints).
+/// trajectory, for t_end s; returns the time-stamped signals as arrays (rows = cycles, cols = joints).
 /// `current_error` (mean A, amplitude A) is the simulated model error of the measured current
 /// (None: the paper's, [`PowerCubeConfig::paper`]).
 #[pyfunction]
-#[pyo3(signature = (robot, spline, plant, t_end, period, poles, initial_offset, seed, saturation, adapt_period, clean, current_error = None))]
+#[pyo3(signature = (robot, trajectory, plant, t_end, period, poles, initial_offset, seed, saturation, adapt_period, clean, current_error = None))]
 #[allow(clippy::too_many_arguments)]
 fn simulate<'py>(
     py: Python<'py>,
     robot: &PyRobot,
-    spline: &PySpline,
+    trajectory: &PyTrajectory,
     plant: &str,
     t_end: f64,
     period: f64,
@@ -83,13 +83,8 @@ fn simulate<'py>(
         }
         let r = &robot.inner;
         let gains = core_design(period, poles).map_err(|e| to_py(py, e))?;
-        let s = &spline.inner;
-        if s.joints() != dof {
-            return Err(input(
-                py,
-                format!("spline: expected {dof} joints (the robot's), got {}", s.joints()),
-            ));
-        }
+        let s = &trajectory.inner;
+        robot_joints(py, r, s)?;
         let reference = |t: f64, q: &mut [f64], qd: &mut [f64], qdd: &mut [f64]| {
             s.position_at(t, q);
             s.velocity_at(t, qd);
@@ -249,13 +244,7 @@ impl PyPowerCubeArm {
     /// the quantisation, thresholds and current error. Needs the robot's motor model.
     #[new]
     #[pyo3(signature = (robot, q, seed = 0, clean = false))]
-    fn new(
-        py: Python<'_>,
-        robot: &PyRobot,
-        q: Vec<f64>,
-        seed: u64,
-        clean: bool,
-    ) -> PyResult<Self> {
+    fn new(py: Python<'_>, robot: &PyRobot, q: Vec<f64>, seed: u64, clean: bool) -> PyResult<Self> {
         guard(py, || {
             let r = &robot.inner;
             joint_vector(py, "q", &q, r.dof())?;

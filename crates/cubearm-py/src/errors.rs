@@ -29,6 +29,8 @@ pub fn to_py(py: Python<'_>, e: Error) -> PyErr {
         Error::Ik(status) => py_error(py, "IkError", msg, &[("reason", status.reason().into())]),
         Error::Dynamics(_) => py_error(py, "DynamicsError", msg, &[]),
         Error::Plan(_) => py_error(py, "PlanningError", msg, &[]),
+        // a malformed trajectory, file or sampling request is the caller's input
+        Error::Trajectory(e) => py_error(py, "InputError", e.to_string(), &[]),
         Error::Collision(_) => py_error(py, "CollisionError", msg, &[]),
     }
 }

@@ -1,6 +1,6 @@
 //! `cubearm._native`: thin PyO3 bindings over the `cubearm` core crate.
 //!
-//! One file per core module (model, kinematics, ik, dynamics, spline, planner, urdf); errors map to the Python
+//! One file per core module (model, kinematics, ik, dynamics, spline, planner, trajectory, urdf); errors map to the Python
 //! `cubearm.CubearmError` hierarchy in `errors.rs`. Every entry point validates shapes and
 //! finiteness before calling the core, releases the GIL for batch work, and turns a Rust panic
 //! into `cubearm.CubearmError` instead of letting it cross into Python.
@@ -15,6 +15,7 @@ mod kinematics;
 mod model;
 mod planner;
 mod spline;
+mod trajectory;
 mod urdf;
 
 use pyo3::prelude::*;
@@ -28,6 +29,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     dynamics::register(m)?;
     spline::register(m)?;
     planner::register(m)?;
+    trajectory::register(m)?;
     control::register(m)?;
     urdf::register(m)?;
     collision::register(m)?;

@@ -5,25 +5,22 @@ use crate::errors::{guard, input, to_py};
 use crate::model::PyRobot;
 use crate::spline::{via_matrix, PySpline};
 use cubearm::planner::{
-    dense_check, t_star, total_current, CandidateKind, CurrentMode, JointLimits, Limits, Options,
-    Problem, Weights,
+    t_star, CandidateKind, CurrentMode, JointLimits, Limits, Options, Problem, Weights,
 };
 use cubearm::Robot;
 use numpy::{PyArrayDyn, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-/// Per-joint limits (SI) for the planner: velocity, acceleration, jerk, position min and max.
-/// A NumPy float64 array returned to Python.
-type Array<'py> = Bound<'py, PyArrayDyn<f64>>;
-
 /// Per-joint limits (SI): velocity, acceleration, jerk, position min and max, each (dof,).
-type JointArrays = (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>);
+pub(crate) type JointArrays = (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>);
 
-/// The planner's limits of `robot` from the per-joint arrays `l` and the current limit
-/// `current` (A). With `current` the motor model of every joint is needed (an error names the
-/// first joint without one); without, the current coefficients are never read (zero).
-fn limits(
+/// The planner's (and the dense check's) limits of `robot` from the per-joint arrays `l` and
+/// the current limit `current` (A). With `current` the motor model of every joint is needed
+/// (an error names the first joint without one). Without, the limit is `f64::MAX` (the current
+/// is measured, never over it) and the coefficients are the robot's motor model, or zero for a
+/// robot without one (the current is then 0 A).
+pub(crate) fn limits(
     py: Python<'_>,
     robot: &Robot,
     l: &JointArrays,
@@ -46,12 +43,11 @@ fn limits(
     }
     let joints = (0..n)
         .map(|j| {
-            let (i_gap, kb, km, gear) = match current {
-                None => (0.0, 0.0, 0.0, 1.0),
-                Some(_) => {
-                    let m = robot.motor(j)?;
-                    (m.igap, m.kb, m.km, m.gear_ratio)
-                }
+            let (i_gap, kb, km, gear) = if current.is_none() && !robot.has_motor_model() {
+                (0.0, 0.0, 0.0, 1.0)
+            } else {
+                let m = robot.motor(j)?;
+                (m.igap, m.kb, m.km, m.gear_ratio)
             };
             Ok(JointLimits {
                 velocity: l.0[j],
@@ -67,11 +63,10 @@ fn limits(
         })
         .collect::<cubearm::Result<Vec<_>>>()
         .map_err(|e| to_py(py, e))?;
-    // with no current rows the limit is never read; any valid value will do
-    Limits::new(joints, current.unwrap_or(1.0)).map_err(|e| to_py(py, e.into()))
+    Limits::new(joints, current.unwrap_or(f64::MAX)).map_err(|e| to_py(py, e.into()))
 }
 
-fn kind_name(k: CandidateKind) -> String {
+pub(crate) fn kind_name(k: CandidateKind) -> String {
     match k {
         CandidateKind::Start => "start".into(),
         CandidateKind::End => "end".into(),
@@ -236,7 +231,8 @@ fn spline_t_star(
     })
 }
 
-fn robot_limits(r: &Robot) -> JointArrays {
+/// The robot file's limits as [`JointArrays`].
+pub(crate) fn robot_limits(r: &Robot) -> JointArrays {
     let f = |g: &dyn Fn(&cubearm::model::JointLimits) -> f64| {
         r.joints.iter().map(|j| g(&j.limits)).collect()
     };
@@ -249,108 +245,8 @@ fn robot_limits(r: &Robot) -> JointArrays {
     )
 }
 
-/// Predicted current at times t (s): (Igap + velocity part, total with the torque term), A.
-#[pyfunction]
-#[pyo3(signature = (robot, spline, t, abs_torque = true))]
-fn spline_current<'py>(
-    py: Python<'py>,
-    robot: &PyRobot,
-    spline: &PySpline,
-    t: Vec<f64>,
-    abs_torque: bool,
-) -> PyResult<(Array<'py>, Array<'py>)> {
-    guard(py, || {
-        if let Some(i) = t.iter().position(|x| !x.is_finite()) {
-            return Err(input(py, format!("t[{i}] must be finite, got {}", t[i])));
-        }
-        let r = &robot.inner;
-        let l = limits(py, r, &robot_limits(r), Some(1.0))?;
-        let s = &spline.inner;
-        let n = r.dof();
-        if s.joints() != n {
-            return Err(input(
-                py,
-                format!(
-                    "spline: expected {n} joints (the robot's), got {}",
-                    s.joints()
-                ),
-            ));
-        }
-        let (vel, total): (Vec<f64>, Vec<f64>) = py.detach(|| {
-            let mut qd = vec![0.0; n];
-            t.iter()
-                .map(|&x| {
-                    s.velocity_at(x, &mut qd);
-                    let v: f64 = (0..n)
-                        .map(|j| l.joint(j).i_gap + l.joint(j).velocity_weight() * qd[j].abs())
-                        .sum();
-                    (v, total_current(s, &l, r, abs_torque, x))
-                })
-                .unzip()
-        });
-        let n = t.len();
-        Ok((
-            output(py, vel, n, &[n], false),
-            output(py, total, n, &[n], false),
-        ))
-    })
-}
-
-/// The most joint-samples one dense check may take (as `cubearm._bounds.MAX_JOINT_SAMPLES`).
-const MAX_JOINT_SAMPLES: f64 = 2e7;
-
-/// Dense check at rate_hz: the largest ratio of every quantity to its limit, per joint.
-#[pyfunction]
-fn spline_dense_check<'py>(
-    py: Python<'py>,
-    robot: &PyRobot,
-    spline: &PySpline,
-    limits_si: JointArrays,
-    current_limit: f64,
-    rate_hz: f64,
-) -> PyResult<Bound<'py, PyDict>> {
-    guard(py, || {
-        // bounded work (the core samples the whole spline at once): the ranges of cubearm._bounds
-        if !(rate_hz.is_finite() && (1.0..=1e5).contains(&rate_hz)) {
-            return Err(input(
-                py,
-                format!("rate_hz must be a finite number in [1, 100000] Hz, got {rate_hz}"),
-            ));
-        }
-        let samples = spline.inner.duration() * rate_hz * spline.inner.joints() as f64;
-        if samples > MAX_JOINT_SAMPLES {
-            return Err(input(
-                py,
-                format!(
-                    "rate_hz = {rate_hz} Hz over {} s gives {samples:.3e} joint-samples, more than the {MAX_JOINT_SAMPLES:.0e} one check may take",
-                    spline.inner.duration()
-                ),
-            ));
-        }
-        // an arm without a motor model (e.g. imported from a URDF) has no current to check: the
-        // report's current is then 0 (the kinematic limits are checked all the same)
-        let current = robot.inner.has_motor_model().then_some(current_limit);
-        let l = limits(py, &robot.inner, &limits_si, current)?;
-        let rep = py
-            .detach(|| dense_check(&spline.inner, &l, rate_hz, &robot.inner))
-            .map_err(|e| to_py(py, e.into()))?;
-        let d = PyDict::new(py);
-        d.set_item("velocity", rep.velocity)?;
-        d.set_item("acceleration", rep.acceleration)?;
-        d.set_item("jerk", rep.jerk)?;
-        d.set_item("position", rep.position)?;
-        d.set_item("current", rep.current)?;
-        d.set_item("max_current", rep.max_current)?;
-        d.set_item("max_current_time", rep.max_current_time)?;
-        d.set_item("samples", rep.samples)?;
-        Ok(d)
-    })
-}
-
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyPlanProblem>()?;
     m.add_function(wrap_pyfunction!(spline_t_star, m)?)?;
-    m.add_function(wrap_pyfunction!(spline_current, m)?)?;
-    m.add_function(wrap_pyfunction!(spline_dense_check, m)?)?;
     Ok(())
 }
