@@ -64,7 +64,7 @@ def _times(t: ArrayLike) -> tuple[Array, bool]:
         ta = np.asarray(t, dtype=np.float64)
     except (TypeError, ValueError):
         raise InputError(f"t: expected a time or an array of times (s), got {type(t).__name__}") from None
-    return np.atleast_1d(ta).ravel(), ta.ndim == 0
+    return np.ascontiguousarray(np.atleast_1d(ta).ravel()), ta.ndim == 0
 
 
 class Trajectory:
@@ -246,7 +246,7 @@ class Trajectory:
         ``t`` (s), each (k, n) (or (n,) for a scalar ``t``); at rest outside [0, duration].
         At most 2e7 joint-samples per call."""
         ta, scalar = _times(t)
-        out = self._t.sample(ta.tolist())
+        out = self._t.sample(ta)
         if scalar:
             return tuple(np.asarray(o)[0] for o in out)  # type: ignore[return-value]
         return tuple(np.asarray(o) for o in out)  # type: ignore[return-value]
@@ -255,7 +255,7 @@ class Trajectory:
         """Predicted total motor current at times ``t`` (s), A: the Igap + velocity part
         (the paper's dash-dot line) and the total with the torque term (dashed line)."""
         ta, _ = _times(t)
-        v, tot = _native.trajectory_current(self.robot._r, self._t, ta.tolist(), self.abs_torque)
+        v, tot = _native.trajectory_current(self.robot._r, self._t, ta, self.abs_torque)
         return np.asarray(v), np.asarray(tot)
 
     @property

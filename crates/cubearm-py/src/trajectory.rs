@@ -59,21 +59,36 @@ fn rows_of(
     Ok((data, s[1]))
 }
 
-/// Sample times: finite, at most the cap of joint-samples.
-fn times_of(py: Python<'_>, t: &[f64], joints: usize) -> PyResult<()> {
-    if let Some(i) = t.iter().position(|x| !x.is_finite()) {
-        return Err(input(py, format!("t[{i}] must be finite, got {}", t[i])));
+/// Sample times from a 1-D float array (s): finite, at most the cap of joint-samples.
+fn times_of<'a>(
+    py: Python<'_>,
+    t: &'a PyReadonlyArrayDyn<'_, f64>,
+    joints: usize,
+) -> PyResult<std::borrow::Cow<'a, [f64]>> {
+    let shape = t.as_array().shape().to_vec();
+    if shape.len() != 1 {
+        return Err(input(
+            py,
+            format!("t: expected a 1-d array of times (s), got shape {shape:?}"),
+        ));
     }
-    if t.len().saturating_mul(joints) > MAX_JOINT_SAMPLES {
+    if shape[0].saturating_mul(joints) > MAX_JOINT_SAMPLES {
         return Err(input(
             py,
             format!(
                 "t: {} times x {joints} joints is more than the {MAX_JOINT_SAMPLES} joint-samples one call may take",
-                t.len()
+                shape[0]
             ),
         ));
     }
-    Ok(())
+    let t = match t.as_slice() {
+        Ok(s) => std::borrow::Cow::Borrowed(s),
+        Err(_) => std::borrow::Cow::Owned(t.as_array().iter().copied().collect()),
+    };
+    if let Some(i) = t.iter().position(|x| !x.is_finite()) {
+        return Err(input(py, format!("t[{i}] must be finite, got {}", t[i])));
+    }
+    Ok(t)
 }
 
 fn matrix_rows<'py>(py: Python<'py>, data: &[f64], joints: usize) -> Array<'py> {
@@ -234,11 +249,11 @@ impl PyTrajectory {
     fn sample<'py>(
         &self,
         py: Python<'py>,
-        t: Vec<f64>,
+        t: PyReadonlyArrayDyn<'py, f64>,
     ) -> PyResult<(Array<'py>, Array<'py>, Array<'py>, Array<'py>)> {
         guard(py, || {
             let nj = self.inner.joints();
-            times_of(py, &t, nj)?;
+            let t = times_of(py, &t, nj)?;
             let n = t.len() * nj;
             let mut out = [(); 4].map(|_| vec![0.0; n]);
             py.detach(|| {
@@ -476,13 +491,13 @@ fn trajectory_current<'py>(
     py: Python<'py>,
     robot: &PyRobot,
     trajectory: &PyTrajectory,
-    t: Vec<f64>,
+    t: PyReadonlyArrayDyn<'py, f64>,
     abs_torque: bool,
 ) -> PyResult<(Array<'py>, Array<'py>)> {
     guard(py, || {
         let r = &robot.inner;
         robot_joints(py, r, &trajectory.inner)?;
-        times_of(py, &t, trajectory.inner.joints())?;
+        let t = times_of(py, &t, trajectory.inner.joints())?;
         let l = planner_limits(py, r, &robot_limits(r), Some(f64::MAX))?;
         let c = py
             .detach(|| currents(&trajectory.inner, &l, r, abs_torque, &t))

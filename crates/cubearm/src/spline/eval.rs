@@ -1,6 +1,10 @@
 //! Evaluating the spline and its derivatives at arbitrary times.
 
-use super::{basis::basis, Spline};
+use super::{
+    basis::basis,
+    cubic::{self, At},
+    Spline,
+};
 use nalgebra::DMatrix;
 
 /// Position, velocity, acceleration and jerk sampled at given times (rows = times,
@@ -19,14 +23,6 @@ pub struct Samples {
     pub jerk: DMatrix<f64>,
 }
 
-/// Where a time falls: on interval `i` at local offset `s` (s), or at rest before/after.
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum At {
-    Rest(usize),
-    Inside(usize, f64),
-    Nan,
-}
-
 impl Spline {
     /// The interval containing time `t` (s) and the local offset `t - t_i` (s): intervals are
     /// half-open `[t_i, t_{i+1})` except the last, which includes `T`. `None` outside `[0, T]`
@@ -39,18 +35,7 @@ impl Spline {
     }
 
     fn at(&self, t: f64) -> At {
-        let n = self.t.len();
-        if t.is_nan() {
-            At::Nan
-        } else if t < 0.0 {
-            At::Rest(0)
-        } else if t > self.t[n - 1] {
-            At::Rest(n - 1)
-        } else {
-            // first knot strictly greater than t, minus one
-            let i = self.t.partition_point(|&tk| tk <= t).clamp(1, n - 1) - 1;
-            At::Inside(i, t - self.t[i])
-        }
+        cubic::locate(&self.t, t)
     }
 
     /// `d^order/dt^order` of joint `j` on interval `i` at local offset `s` (s), evaluated with
@@ -61,14 +46,7 @@ impl Spline {
     ///
     /// `s` is not clamped: values outside `[0, h_i]` extrapolate the cubic.
     pub fn value(&self, i: usize, j: usize, s: f64, order: usize) -> f64 {
-        self.combine(&basis(order, s, self.h[i]), i, j)
-    }
-
-    /// The basis values `b` of interval `i` applied to joint `j`'s knot data.
-    #[inline]
-    fn combine(&self, b: &[f64; 4], i: usize, j: usize) -> f64 {
-        let (a, q) = (&self.alpha, &self.q);
-        b[0] * a[(i, j)] + b[1] * a[(i + 1, j)] + b[2] * q[(i + 1, j)] + b[3] * q[(i, j)]
+        cubic::value(self, i, j, s, order)
     }
 
     /// Writes `d^order/dt^order` of every joint at time `t` (s) into `out` (length `J`).
@@ -100,7 +78,7 @@ impl Spline {
             At::Inside(i, s) => {
                 let b = basis(order, s, self.h[i]);
                 for j in 0..self.joints() {
-                    put(j, self.combine(&b, i, j));
+                    put(j, cubic::combine(self, &b, i, j));
                 }
             }
         }

@@ -1,6 +1,6 @@
 //! Exact extremes of position, velocity, acceleration and jerk on each interval.
 
-use super::Spline;
+use super::{cubic, Spline};
 
 /// Where on its interval an [`Extremum`] lies; the planner needs it for `d t / d h`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -97,122 +97,41 @@ pub(crate) fn quadratic_roots(a: f64, b: f64, c: f64, lo: f64, hi: f64) -> Roots
 }
 
 impl Spline {
-    fn extremum(&self, i: usize, s: f64, value: f64, place: Place) -> Extremum {
-        Extremum {
-            interval: i,
-            s,
-            t: self.t[i] + s,
-            value,
-            place,
-        }
-    }
-
     /// Velocities (rad/s) of joint `j` at the start and end of interval `i`; exactly 0 at the
     /// first and last knot.
     pub fn end_velocities(&self, i: usize, j: usize) -> (f64, f64) {
-        let n = self.t.len();
-        let h = self.h[i];
-        let (a0, a1) = (self.alpha[(i, j)], self.alpha[(i + 1, j)]);
-        let slope = (self.q[(i + 1, j)] - self.q[(i, j)]) / h;
-        let v0 = if i == 0 {
-            0.0
-        } else {
-            slope - h * (2.0 * a0 + a1) / 6.0
-        };
-        let v1 = if i + 2 == n {
-            0.0
-        } else {
-            slope + h * (a0 + 2.0 * a1) / 6.0
-        };
-        (v0, v1)
+        cubic::end_velocities(self, i, j)
     }
 
     /// Constant jerk (rad/s^3) of joint `j` on interval `i`: `(a_{i+1} - a_i) / h_i`.
     pub fn jerk(&self, i: usize, j: usize) -> f64 {
-        (self.alpha[(i + 1, j)] - self.alpha[(i, j)]) / self.h[i]
+        cubic::jerk(self, i, j)
     }
 
     /// Local offsets (s) strictly inside interval `i` where joint `j`'s velocity changes sign:
     /// the roots of the quadratic `v(s)`, expanded about the end with the smaller `|v|` so that
     /// the exact zero velocity at the first and last knot gives no spurious root.
     pub fn velocity_roots(&self, i: usize, j: usize) -> Roots {
-        let h = self.h[i];
-        let (v0, v1) = self.end_velocities(i, j);
-        let half_jerk = 0.5 * self.jerk(i, j);
-        if v1.abs() < v0.abs() {
-            // v = v1 - a_{i+1} u + jerk u^2 / 2 with u = h - s
-            let r = quadratic_roots(half_jerk, -self.alpha[(i + 1, j)], v1, 0.0, h);
-            let mut out = Roots::default();
-            for &u in r.as_slice().iter().rev() {
-                out.push(h - u);
-            }
-            out
-        } else {
-            quadratic_roots(half_jerk, self.alpha[(i, j)], v0, 0.0, h)
-        }
+        cubic::velocity_roots(self, i, j)
     }
 
     /// Exact minimum and maximum of joint `j`'s position (rad) on interval `i`: the interval
     /// ends and the interior zeros of the velocity.
     pub fn position_range(&self, i: usize, j: usize) -> Range {
-        let start = self.extremum(i, 0.0, self.q[(i, j)], Place::Start);
-        let end = self.extremum(i, self.h[i], self.q[(i + 1, j)], Place::End);
-        let mut r = ordered(start, end);
-        for &s in self.velocity_roots(i, j).as_slice() {
-            r = widen(
-                r,
-                self.extremum(i, s, self.value(i, j, s, 0), Place::Interior),
-            );
-        }
-        r
+        cubic::position_range(self, i, j)
     }
 
     /// Exact minimum and maximum of joint `j`'s velocity (rad/s) on interval `i`: the interval
     /// ends and the interior point where the (linear) acceleration crosses zero.
     pub fn velocity_range(&self, i: usize, j: usize) -> Range {
-        let h = self.h[i];
-        let (v0, v1) = self.end_velocities(i, j);
-        let mut r = ordered(
-            self.extremum(i, 0.0, v0, Place::Start),
-            self.extremum(i, h, v1, Place::End),
-        );
-        let (a0, a1) = (self.alpha[(i, j)], self.alpha[(i + 1, j)]);
-        if (a0 < 0.0 && a1 > 0.0) || (a0 > 0.0 && a1 < 0.0) {
-            let s = (h * a0 / (a0 - a1)).clamp(0.0, h);
-            r = widen(
-                r,
-                self.extremum(i, s, self.value(i, j, s, 1), Place::Interior),
-            );
-        }
-        r
+        cubic::velocity_range(self, i, j)
     }
 
     /// Minimum and maximum of joint `j`'s acceleration (rad/s^2) on interval `i`: it is linear,
     /// so these are the knot accelerations at the ends.
     pub fn acceleration_range(&self, i: usize, j: usize) -> Range {
-        ordered(
-            self.extremum(i, 0.0, self.alpha[(i, j)], Place::Start),
-            self.extremum(i, self.h[i], self.alpha[(i + 1, j)], Place::End),
-        )
+        cubic::acceleration_range(self, i, j)
     }
-}
-
-pub(crate) fn ordered(a: Extremum, b: Extremum) -> Range {
-    if b.value < a.value {
-        Range { min: b, max: a }
-    } else {
-        Range { min: a, max: b }
-    }
-}
-
-pub(crate) fn widen(mut r: Range, e: Extremum) -> Range {
-    if e.value < r.min.value {
-        r.min = e;
-    }
-    if e.value > r.max.value {
-        r.max = e;
-    }
-    r
 }
 
 #[cfg(test)]

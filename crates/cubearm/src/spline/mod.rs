@@ -47,6 +47,7 @@
 
 mod basis;
 mod build;
+pub(crate) mod cubic;
 mod error;
 mod eval;
 mod extremes;
@@ -56,7 +57,7 @@ mod tridiag;
 pub(crate) use basis::basis;
 pub use error::SplineError;
 pub use eval::Samples;
-pub(crate) use extremes::{ordered, quadratic_roots, widen};
+pub(crate) use extremes::quadratic_roots;
 pub use extremes::{Extremum, Place, Range, Roots};
 pub use gradient::SplineGradient;
 
@@ -79,6 +80,27 @@ pub struct Spline {
     alpha: DMatrix<f64>,
     /// The `(m + 1) x (m + 1)` tridiagonal system in `a_1..a_{n-2}`, factored.
     sys: tridiag::Tridiag,
+}
+
+impl cubic::PiecewiseCubic for Spline {
+    fn times(&self) -> &[f64] {
+        &self.t
+    }
+
+    #[inline(always)]
+    fn length(&self, i: usize) -> f64 {
+        self.h[i]
+    }
+
+    #[inline(always)]
+    fn q(&self, k: usize, j: usize) -> f64 {
+        self.q[(k, j)]
+    }
+
+    #[inline(always)]
+    fn a(&self, k: usize, j: usize) -> f64 {
+        self.alpha[(k, j)]
+    }
 }
 
 impl Spline {

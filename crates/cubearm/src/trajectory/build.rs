@@ -1,7 +1,7 @@
 //! Building a trajectory from knots (validated), from a paper-class spline, and re-timing it.
 
 use super::{Metadata, Trajectory, TrajectoryError};
-use crate::spline::Spline;
+use crate::spline::{cubic, Spline};
 
 /// Relative tolerance of the smoothness checks of [`Trajectory::new`]: a velocity jump at an
 /// interior knot or a velocity at an end may be at most `CONTINUITY_TOL * scale` rad/s, with
@@ -101,7 +101,7 @@ impl Trajectory {
         let (mut v_scale, mut a_scale) = (1.0f64, 1.0f64);
         for i in 0..n - 1 {
             for j in 0..nj {
-                let (v0, v1) = self.raw_end_velocities(i, j);
+                let (v0, v1) = cubic::raw_end_velocities(self, i, j);
                 let (a0, a1) = (self.acc(i, j).abs(), self.acc(i + 1, j).abs());
                 v_scale = v_scale
                     .max(v0.abs())
@@ -121,7 +121,7 @@ impl Trajectory {
             })
         };
         for j in 0..nj {
-            let v_start = self.raw_end_velocities(0, j).0;
+            let v_start = cubic::raw_end_velocities(self, 0, j).0;
             if v_start.abs() > tol_v {
                 return fail(0, j, "the start velocity (rad/s)", v_start, tol_v);
             }
@@ -134,12 +134,13 @@ impl Trajectory {
                 }
             }
             for k in 1..n - 1 {
-                let jump = self.raw_end_velocities(k, j).0 - self.raw_end_velocities(k - 1, j).1;
+                let jump = cubic::raw_end_velocities(self, k, j).0
+                    - cubic::raw_end_velocities(self, k - 1, j).1;
                 if jump.abs() > tol_v {
                     return fail(k, j, "the velocity jump (rad/s)", jump, tol_v);
                 }
             }
-            let v_end = self.raw_end_velocities(n - 2, j).1;
+            let v_end = cubic::raw_end_velocities(self, n - 2, j).1;
             if v_end.abs() > tol_v {
                 return fail(n - 1, j, "the end velocity (rad/s)", v_end, tol_v);
             }

@@ -1,8 +1,9 @@
 //! The predicted total motor current along a trajectory, and the blocks of states both it and
 //! the dense check push through the batch inverse dynamics.
 
-use super::{eval::At, Trajectory, TrajectoryError, MAX_JOINT_SAMPLES};
+use super::{Trajectory, TrajectoryError, MAX_JOINT_SAMPLES};
 use crate::planner::{InverseDynamics, Limits};
+use crate::spline::cubic::At;
 
 /// States per block: a multiple of the four lanes of the batch RNEA, and small enough that a
 /// block's buffers (5 x 64 x J doubles, 15 KB for 6 joints) stay in the L1 cache.

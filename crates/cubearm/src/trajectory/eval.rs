@@ -1,16 +1,9 @@
 //! Evaluating the trajectory and its derivatives at times: one interval search per time.
 
 use super::Trajectory;
+use crate::spline::cubic::{self, At};
 use crate::spline::{basis, Samples};
 use nalgebra::DMatrix;
-
-/// Where a time falls: on interval `i` at local offset `s` (s), at rest at knot `k`, or NaN.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) enum At {
-    Rest(usize),
-    Inside(usize, f64),
-    Nan,
-}
 
 impl Trajectory {
     /// The interval containing time `t` (s) and the local offset `t - t_i` (s): intervals are
@@ -25,18 +18,7 @@ impl Trajectory {
 
     /// Binary search for `t`.
     pub(crate) fn at(&self, t: f64) -> At {
-        let n = self.t.len();
-        if t.is_nan() {
-            At::Nan
-        } else if t < 0.0 {
-            At::Rest(0)
-        } else if t > self.t[n - 1] {
-            At::Rest(n - 1)
-        } else {
-            // first knot strictly greater than t, minus one
-            let i = self.t.partition_point(|&tk| tk <= t).clamp(1, n - 1) - 1;
-            At::Inside(i, t - self.t[i])
-        }
+        cubic::locate(&self.t, t)
     }
 
     /// [`Trajectory::at`] starting from the interval `hint` of the previous time: for times
@@ -77,17 +59,7 @@ impl Trajectory {
     /// # Panics
     /// If `i >= n - 1` or `j >= J`.
     pub fn value(&self, i: usize, j: usize, s: f64, order: usize) -> f64 {
-        self.combine(&basis(order, s, self.h[i]), i, j)
-    }
-
-    /// The basis values `b` of interval `i` applied to joint `j`'s knot data (the spline's
-    /// order of operations, so a trajectory from a spline rounds as the spline does).
-    #[inline(always)]
-    fn combine(&self, b: &[f64; 4], i: usize, j: usize) -> f64 {
-        b[0] * self.acc(i, j)
-            + b[1] * self.acc(i + 1, j)
-            + b[2] * self.pos(i + 1, j)
-            + b[3] * self.pos(i, j)
+        cubic::value(self, i, j, s, order)
     }
 
     /// Writes `d^order/dt^order` of every joint at time `t` (s) into `out` (length `J`).
@@ -110,7 +82,7 @@ impl Trajectory {
             At::Inside(i, s) => {
                 let b = basis(order, s, self.h[i]);
                 for (j, o) in out.iter_mut().enumerate() {
-                    *o = self.combine(&b, i, j);
+                    *o = cubic::combine(self, &b, i, j);
                 }
             }
         }
@@ -172,7 +144,7 @@ impl Trajectory {
                 let (q, qd, qdd, qddd) =
                     (&mut q[..nj], &mut qd[..nj], &mut qdd[..nj], &mut qddd[..nj]);
                 for j in 0..nj {
-                    // the spline's order of operations (see `combine`)
+                    // the order of operations of `cubic::combine`
                     let (a0, a1) = (aa[j], ab[j]);
                     q[j] = b0[0] * a0 + b0[1] * a1 + b0[2] * qb[j] + b0[3] * qa[j];
                     qd[j] = b1[0] * a0 + b1[1] * a1 + b1[2] * qb[j] + b1[3] * qa[j];

@@ -125,6 +125,27 @@ pub struct Trajectory {
     meta: Metadata,
 }
 
+impl crate::spline::cubic::PiecewiseCubic for Trajectory {
+    fn times(&self) -> &[f64] {
+        &self.t
+    }
+
+    #[inline(always)]
+    fn length(&self, i: usize) -> f64 {
+        self.h[i]
+    }
+
+    #[inline(always)]
+    fn q(&self, k: usize, j: usize) -> f64 {
+        self.pos(k, j)
+    }
+
+    #[inline(always)]
+    fn a(&self, k: usize, j: usize) -> f64 {
+        self.acc(k, j)
+    }
+}
+
 impl Trajectory {
     /// Number of joints `J`.
     pub fn joints(&self) -> usize {
