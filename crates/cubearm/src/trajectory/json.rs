@@ -174,29 +174,16 @@ fn read_v2(top: &At<'_>) -> Result<Trajectory, TrajectoryError> {
             ));
         }
     }
-    let limits = match top.opt("limits") {
+    let limits = match top.non_null("limits") {
         None => None,
-        Some(l) if l.v.is_null() => None,
         Some(l) => Some(read_limits(&l, dof, true)?),
     };
     let meta = Metadata {
         robot,
         limits,
-        objective: top
-            .opt("objective")
-            .map(|o| o.number_or_null())
-            .transpose()?
-            .flatten(),
-        settings: top
-            .opt("settings")
-            .map(|s| s.object().cloned())
-            .transpose()?
-            .unwrap_or_default(),
-        stats: top
-            .opt("stats")
-            .map(|s| s.object().cloned())
-            .transpose()?
-            .unwrap_or_default(),
+        objective: top.optional_number("objective")?,
+        settings: top.optional_object("settings")?,
+        stats: top.optional_object("stats")?,
     };
     Ok(traj.with_metadata(meta))
 }
@@ -242,9 +229,8 @@ fn read_v1(top: &At<'_>) -> Result<Trajectory, TrajectoryError> {
             }
         }
     }
-    let limits = match top.opt("limits") {
+    let limits = match top.non_null("limits") {
         None => None,
-        Some(l) if l.v.is_null() => None,
         Some(l) => {
             let mut lim = read_limits(&l, dof, false)?;
             lim.current = current;
@@ -257,17 +243,9 @@ fn read_v1(top: &At<'_>) -> Result<Trajectory, TrajectoryError> {
     let meta = Metadata {
         robot,
         limits,
-        objective: top
-            .opt("objective")
-            .map(|o| o.number_or_null())
-            .transpose()?
-            .flatten(),
+        objective: top.optional_number("objective")?,
         settings,
-        stats: top
-            .opt("stats")
-            .map(|s| s.object().cloned())
-            .transpose()?
-            .unwrap_or_default(),
+        stats: top.optional_object("stats")?,
     };
     Ok(Trajectory::from(&spline).with_metadata(meta))
 }
@@ -406,6 +384,29 @@ impl<'a> At<'a> {
                 format!("unknown key; known keys here: {}", known.join(", ")),
             )),
         }
+    }
+
+    /// The value at `key` unless it is missing or null.
+    fn non_null(&self, key: &str) -> Option<At<'a>> {
+        self.opt(key).filter(|v| !v.v.is_null())
+    }
+
+    /// The number at `key`; `None` when missing or null.
+    fn optional_number(&self, key: &str) -> Result<Option<f64>, TrajectoryError> {
+        Ok(self
+            .opt(key)
+            .map(|o| o.number_or_null())
+            .transpose()?
+            .flatten())
+    }
+
+    /// The object at `key`; empty when missing.
+    fn optional_object(&self, key: &str) -> Result<Map<String, Value>, TrajectoryError> {
+        Ok(self
+            .opt(key)
+            .map(|o| o.object().cloned())
+            .transpose()?
+            .unwrap_or_default())
     }
 
     fn string(&self) -> Result<&'a str, TrajectoryError> {
