@@ -108,8 +108,27 @@ def traj(planned: Path) -> cubearm.Trajectory:
     return cli.load_trajectory(str(planned), None)[0]
 
 
-def edited(planned: Path, tmp: Path, **changes: Any) -> Path:
+def paper_fields(planned: Path) -> dict[str, Any]:
+    """The planned file in the older paper-class format (``cubearm-trajectory-1``, still read by
+    ``run``), whose via-points and interval lengths a hand edit can change one by one."""
     d = json.loads(planned.read_text(encoding="utf-8"))
+    k, lim = d["knots"], d["limits"]
+    t = k["times"]
+    assert len(t) == len(k["via"]) + 2, "the fixture plans the paper's class"
+    return {
+        "format": "cubearm-trajectory-1", "robot": d["robot"], "via_points": [k["positions"][i] for i in k["via"]],
+        "h": [b - a for a, b in zip(t, t[1:])], "objective": d["objective"],
+        "settings": {**d["settings"], "current_limit": lim["current"]},
+        "limits": {key: lim[key] for key in ("velocity", "acceleration", "jerk", "position")}, "stats": d["stats"],
+        "environment": d["environment"],
+    }
+
+
+def edited(planned: Path, tmp: Path, **changes: Any) -> Path:
+    """The planned file with top-level fields changed; via-points or interval lengths are edited
+    in the paper-class format (:func:`paper_fields`)."""
+    paper = "h" in changes or "via_points" in changes
+    d = paper_fields(planned) if paper else json.loads(planned.read_text(encoding="utf-8"))
     d.update(changes)
     f = tmp / "edited.json"
     f.write_text(json.dumps(d), encoding="utf-8")
@@ -144,7 +163,7 @@ def halts(log: FrameLog) -> set[int]:
 
 # -- 1. validate before motion ------------------------------------------------------------------
 def test_1_intervals_cut_to_a_tenth_are_refused_before_the_bus_opens(planned: Path, tmp_path: Path) -> None:
-    d = json.loads(planned.read_text(encoding="utf-8"))
+    d = paper_fields(planned)
     f = edited(planned, tmp_path, h=[h / 10 for h in d["h"]])
     log = tmp_path / "frames.csv"
     rc, out, err = run_cli("run", str(f), "--log", str(log))
@@ -155,7 +174,7 @@ def test_1_intervals_cut_to_a_tenth_are_refused_before_the_bus_opens(planned: Pa
 
 
 def test_1_a_via_point_outside_its_limits_is_refused(planned: Path, tmp_path: Path) -> None:
-    d = json.loads(planned.read_text(encoding="utf-8"))
+    d = paper_fields(planned)
     via = d["via_points"]
     via[1][0] = math.radians(250.0)
     rc, _, err = run_cli("run", str(edited(planned, tmp_path, via_points=via)))
@@ -176,7 +195,7 @@ def test_1_the_robots_limits_are_checked_not_the_files(tmp_path: Path) -> None:
 
 
 def test_1_an_interval_outside_the_planner_range_is_refused(planned: Path, tmp_path: Path) -> None:
-    d = json.loads(planned.read_text(encoding="utf-8"))
+    d = paper_fields(planned)
     rc, _, err = run_cli("run", str(edited(planned, tmp_path, h=[1e9] + d["h"][1:])))
     assert rc == 2 and "interval 1 lasts 1e+09 s, outside the planner's range [0.001, 20] s" in err
 
@@ -499,7 +518,8 @@ def test_6_user_mistakes_end_with_one_line(what: str, planned: Path, tmp_path: P
         args = ("run", str(f))
         needle = {"traj-list": "expected a trajectory object from `cubearm plan`, got a JSON list",
                   "traj-null": "got a JSON NoneType", "traj-not-json": "not JSON",
-                  "traj-limits-list": "malformed", "traj-settings-number": "malformed"}[what]
+                  "traj-limits-list": "trajectory JSON: limits: expected an object, got an array",
+                  "traj-settings-number": "trajectory JSON: settings: expected an object, got a number"}[what]
     rc, _, err = run_cli(*args)
     assert rc == 2 and needle in err, err
     one_line(err)

@@ -48,6 +48,17 @@ def spline() -> Any:
     return _native.Spline(VIA, [0.5, 0.5, 0.5])
 
 
+def trajectory() -> Any:
+    return _native.Trajectory.paper(VIA, [0.5, 0.5, 0.5])
+
+
+_T = trajectory()
+KNOTS = [_T.knot_times, np.asarray(_T.knot_positions), np.asarray(_T.knot_accelerations), _T.via_knots]
+#: Sample times: a 1-d array of any length (a longer or an empty one is valid too).
+TIMES = np.array([0.0, 0.3, 2.0])
+TRAJECTORY_JSON = _T.to_json("powercube6", LIM, 25.0, 1.0, {}, {})
+
+
 def problem() -> Any:
     return _native.PlanProblem(R, VIA, LIM, 25.0, 10.0, 1.0, "candidates", 8, True)
 
@@ -74,10 +85,11 @@ CASES: dict[str, tuple[Callable[[], Callable[..., Any]], list[Any]]] = {
     "import_urdf": (lambda: _native.import_urdf, [PANDA, "panda_link0", "panda_hand_tcp", {"panda_finger_joint1": 0.01}, [str(ROBOTS)], False]),
     "obb_intersect": (lambda: _native.obb_intersect, [*BOX, *BOX, 0.0]),
     "spline_t_star": (lambda: _native.spline_t_star, [R, spline()]),
-    "spline_current": (lambda: _native.spline_current, [R, spline(), [0.1, 0.7], True]),
-    "spline_dense_check": (lambda: _native.spline_dense_check, [R, spline(), LIM, 25.0, 1000.0]),
+    "trajectory_current": (lambda: _native.trajectory_current, [R, trajectory(), TIMES, True]),
+    "trajectory_check": (lambda: _native.trajectory_check, [R, trajectory(), LIM, 25.0, 1000.0]),
+    "trajectory_t_star": (lambda: _native.trajectory_t_star, [R, trajectory()]),
     "design_gains": (lambda: _native.design_gains, [0.0164, (-8.0, -10.0)]),
-    "simulate": (lambda: _native.simulate, [R, spline(), "ideal", 0.5, 0.0164, (-8.0, -10.0), [0.0] * 6, 0, False,
+    "simulate": (lambda: _native.simulate, [R, trajectory(), "ideal", 0.5, 0.0164, (-8.0, -10.0), [0.0] * 6, 0, False,
                                             False, False, (2.0, 3.0)]),
     "motor_currents": (lambda: _native.motor_currents, [R, Q, Q, [1.0] * 6, [0.05] * 6, [10.0] * 6]),
     "Robot.builtin": (lambda: _native.Robot.builtin, ["powercube6"]),
@@ -97,8 +109,18 @@ CASES: dict[str, tuple[Callable[[], Callable[..., Any]], list[Any]]] = {
     "CollisionModel.boxes": (lambda: _native.CollisionModel(R).boxes, [Q]),
     "CollisionModel.trajectory_step": (lambda: _native.CollisionModel(R).trajectory_step, [[1.0] * 6, 0.005]),
     "CollisionModel.max_point_speed": (lambda: _native.CollisionModel(R).max_point_speed, [[1.0] * 6]),
-    "CollisionModel.first_collision_along_spline": (
-        lambda: _native.CollisionModel(R).first_collision_along_spline, [spline(), [1.0] * 6, ENV, 0.005]),
+    "CollisionModel.first_collision_along_trajectory": (
+        lambda: _native.CollisionModel(R).first_collision_along_trajectory, [trajectory(), [1.0] * 6, ENV, 0.005]),
+    "Trajectory": (lambda: _native.Trajectory, KNOTS),
+    "Trajectory.paper": (lambda: _native.Trajectory.paper, [VIA, [0.5, 0.5, 0.5]]),
+    "Trajectory.from_spline": (lambda: _native.Trajectory.from_spline, [spline()]),
+    "Trajectory.from_json": (lambda: _native.Trajectory.from_json, [TRAJECTORY_JSON]),
+    "Trajectory.to_json": (lambda: trajectory().to_json, ["powercube6", LIM, 25.0, 1.0, {"kT": 10.0}, {"n": 1}]),
+    "Trajectory.sample": (lambda: trajectory().sample, [TIMES]),
+    "Trajectory.sample_times": (lambda: trajectory().sample_times, [1000.0]),
+    "Trajectory.scaled": (lambda: trajectory().scaled, [2.0]),
+    "Trajectory.squared_jerk": (lambda: trajectory().squared_jerk, []),
+    "Trajectory.peak_speeds": (lambda: trajectory().peak_speeds, []),
     "PlanProblem": (lambda: _native.PlanProblem, [R, VIA, LIM, 25.0, 10.0, 1.0, "candidates", 8, True]),
     "PlanProblem.layout": (lambda: problem().layout, []),
     "PlanProblem.evaluate": (lambda: problem().evaluate, [[0.5, 0.5, 0.5]]),
@@ -115,6 +137,8 @@ PROPERTIES = {
     "Robot": (lambda: R, ["dof", "ik_class", "has_motor_model"]),
     "Spline": (spline, ["knot_times", "h", "duration", "knot_positions", "knot_accelerations"]),
     "PlanProblem": (problem, ["n_vars"]),
+    "Trajectory": (trajectory, ["joints", "knot_times", "intervals", "knot_positions", "knot_accelerations", "via_knots",
+                                "duration", "is_paper_class"]),
     "PowerCubeArm": (lambda: _native.PowerCubeArm(R, Q.tolist()), ["time"]),
 }
 
@@ -162,6 +186,14 @@ def bad_values(v: Any) -> list[tuple[str, Any]]:
                          ("huge", -1e300), ("huge", 0.0), ("huge", -1.0)]
     if isinstance(v, str):
         return [("none", None), ("type", 1), ("huge", ""), ("huge", "nonsense"), ("huge", "x\x00y" * 1000)]
+    if v is TIMES:  # any number of times is valid; a 2-d array is not
+        return common + [("nonfinite", np.full(v.shape, nan)), ("nonfinite", np.full(v.shape, inf)),
+                         ("huge", np.full(v.shape, 1e300)), ("type", v.tolist()), ("type", v.astype(np.int64)),
+                         ("length", np.zeros(v.shape[0] + 1)), ("length", np.zeros(0)), ("shape", np.zeros((3, 1)))]
+    if isinstance(v, list) and v and all(isinstance(x, int) and not isinstance(x, bool) for x in v):
+        # indices (knot numbers): floats are a wrong type, not a non-finite value
+        return common + [("type", [nan] * len(v)), ("huge", [10**30] * len(v)), ("huge", [-1] * len(v)),
+                         ("length", [0] * (len(v) + 1)), ("length", []), ("type", ["x"] * len(v))]
     if isinstance(v, np.ndarray):
         shapes = [v.shape[:-1] + (v.shape[-1] + 1,), (0,), v.shape + (1,)]
         return common + [("nonfinite", np.full(v.shape, nan)), ("nonfinite", np.full(v.shape, inf)),

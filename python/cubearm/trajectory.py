@@ -164,6 +164,22 @@ class Trajectory:
             raise InputError(f"via_knots: knot indices must be >= 0, got {via}")
         return cls.from_native(_native.Trajectory(tt, p, a, via), robot, **metadata)
 
+    def replace(self, **changes: Any) -> "Trajectory":
+        """The same knots with other metadata: any of ``robot``, ``limits``, ``current_limit``,
+        ``kT``, ``kJ``, ``abs_torque``, ``objective``, ``stats``, ``settings`` (checked as on
+        construction; e.g. a run checks a file's trajectory on the robot it drives)."""
+        keys = ("robot", "limits", "current_limit", "kT", "kJ", "abs_torque", "objective", "stats", "settings")
+        unknown = sorted(set(changes) - set(keys))
+        if unknown:
+            raise InputError(f"replace: unknown field {unknown[0]!r}; fields: {', '.join(keys)}")
+        v = {k: changes.get(k, getattr(self, k)) for k in keys}
+        if "robot" in changes and "limits" not in changes:
+            v["limits"] = None  # the new robot's own
+        t = Trajectory.__new__(Trajectory)
+        t._setup(self._t, v["robot"], v["limits"], v["current_limit"], v["kT"], v["kJ"], v["abs_torque"],
+                 v["objective"], v["stats"], v["settings"])
+        return t
+
     def retimed(self, h: ArrayLike, objective: float = float("nan")) -> "Trajectory":
         """The paper's class through the same via-points, with interval lengths ``h`` (s); the
         same limits and settings, no stats. (For any class, :meth:`scaled` slows down.)"""

@@ -269,7 +269,7 @@ impl PyTrajectory {
 
     /// The trajectory file (format cubearm-trajectory-2) with the given metadata: robot name;
     /// limits (velocity, acceleration, jerk, position min, position max) SI or None;
-    /// current_limit A or None; objective or None; settings and stats: dicts of JSON values
+    /// current_limit A or None; objective (finite) or None; settings and stats: dicts of JSON values
     /// (None, bool, int, float, str, lists, dicts; non-finite floats become null).
     #[pyo3(signature = (robot, limits, current_limit, objective, settings, stats))]
     #[allow(clippy::too_many_arguments)]
@@ -298,10 +298,16 @@ impl PyTrajectory {
                 l.validate(self.inner.joints())
                     .map_err(|m| input(py, format!("limits: {m}")))?;
             }
+            if let Some(x) = objective.filter(|x| !x.is_finite()) {
+                return Err(input(
+                    py,
+                    format!("objective must be finite (or None when unknown), got {x}"),
+                ));
+            }
             let meta = Metadata {
                 robot,
                 limits,
-                objective: objective.filter(|x| x.is_finite()),
+                objective,
                 settings: object_of(py, "settings", settings)?,
                 stats: object_of(py, "stats", stats)?,
             };

@@ -102,7 +102,7 @@ def _on_robot(traj: Trajectory, robot: Robot, current_limit: float | None, scale
     if scale != 1.0:
         lim = dataclasses.replace(lim, velocity=lim.velocity * scale, acceleration=lim.acceleration * scale,
                                   jerk=lim.jerk * scale)
-    return dataclasses.replace(traj, robot=robot, limits=lim, current_limit=current_limit, abs_torque=True, stats={})
+    return traj.replace(robot=robot, limits=lim, current_limit=current_limit, abs_torque=True, stats={})
 
 
 def validate_for_motion(
