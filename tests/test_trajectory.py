@@ -274,6 +274,16 @@ def test_json_round_trip_is_exact(planned: Trajectory) -> None:
     assert math.isnan(again.objective) and again.stats == {"x": None, "arr": [1.0, 2.0], "n": 3}
 
 
+def test_json_keeps_the_recorded_cell(planned: Trajectory) -> None:
+    t = planned.replace(stats={})
+    t.environment = {"margin": 0.005, "boxes": [{"name": "table", "center": [0.5, 0.0, -0.2], "size": [0.5, 1.0, 0.04]}]}
+    back = Trajectory.from_json(t.to_json())
+    assert back.environment == t.environment and back.to_json() == t.to_json()
+    assert Trajectory.from_json(planned.to_json()).environment is None
+    with pytest.raises(InputError, match="replace: unknown field 'h'"):
+        planned.replace(h=[1.0])
+
+
 def old_format(t: Trajectory) -> str:
     """The file the package wrote before (cubearm-trajectory-1), as its to_json made it."""
     return json.dumps({

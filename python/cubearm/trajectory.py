@@ -83,6 +83,8 @@ class Trajectory:
             ``|tau|`` (True) or the paper's signed ``tau``.
         objective: the planner's objective (NaN when unknown).
         settings: further planner settings (e.g. ``method``), JSON values.
+        environment: the cell it was checked in, as ``cubearm plan`` records it (boxes and
+            margin, JSON values), or None.
         stats (from :func:`cubearm.plan`): ``solver``, ``iterations`` (of the attempt returned),
             ``iterations_all_attempts``, ``evaluations``, ``message``, ``wall_time_s``,
             ``solve_time_s``, ``check_time_s``, ``repair_scale`` (the uniform slow-down, 1 if
@@ -98,6 +100,7 @@ class Trajectory:
     objective: float
     settings: dict[str, Any]
     stats: dict[str, Any]
+    environment: dict[str, Any] | None
 
     def __init__(self, robot: Robot, via_points: ArrayLike, h: ArrayLike, limits: Limits,
                  current_limit: float | None, kT: float, kJ: float, abs_torque: bool = True,
@@ -131,6 +134,7 @@ class Trajectory:
         self.objective = _bounds.number(objective, "objective")
         self.stats = dict(stats or {})
         self.settings = dict(settings or {})
+        self.environment = None
 
     @classmethod
     def from_native(cls, native: Any, robot: Robot, *, limits: Limits | None = None,
@@ -178,6 +182,7 @@ class Trajectory:
         t = Trajectory.__new__(Trajectory)
         t._setup(self._t, v["robot"], v["limits"], v["current_limit"], v["kT"], v["kJ"], v["abs_torque"],
                  v["objective"], v["stats"], v["settings"])
+        t.environment = self.environment
         return t
 
     def retimed(self, h: ArrayLike, objective: float = float("nan")) -> "Trajectory":
@@ -345,7 +350,7 @@ class Trajectory:
         settings = {"kT": self.kT, "kJ": self.kJ, "abs_torque": self.abs_torque, **self.settings}
         objective = self.objective if math.isfinite(self.objective) else None
         return str(self._t.to_json(self.robot.name, self.limits.native(), self.current_limit, objective,
-                                   settings, self.stats))
+                                   settings, self.stats, self.environment))
 
     @classmethod
     def from_json(cls, text: str, robot: Robot | None = None) -> "Trajectory":
@@ -374,10 +379,12 @@ class Trajectory:
         lim = meta["limits"]
         limits = None if lim is None else Limits.from_robot(robot, {k: lim[k] for k in ("velocity", "acceleration", "jerk", "position")})
         objective = meta["objective"]
-        return cls.from_native(native, robot, limits=limits, current_limit=None if lim is None else lim["current"],
-                               kT=float("nan") if kT is None else float(kT), kJ=float("nan") if kJ is None else float(kJ),
-                               abs_torque=abs_torque, objective=float("nan") if objective is None else objective,
-                               stats=meta["stats"], settings=settings)
+        t = cls.from_native(native, robot, limits=limits, current_limit=None if lim is None else lim["current"],
+                            kT=float("nan") if kT is None else float(kT), kJ=float("nan") if kJ is None else float(kJ),
+                            abs_torque=abs_torque, objective=float("nan") if objective is None else objective,
+                            stats=meta["stats"], settings=settings)
+        t.environment = meta["environment"]
+        return t
 
 
 __all__ = ["Trajectory", "CHECK_TOL"]

@@ -270,8 +270,9 @@ impl PyTrajectory {
     /// The trajectory file (format cubearm-trajectory-2) with the given metadata: robot name;
     /// limits (velocity, acceleration, jerk, position min, position max) SI or None;
     /// current_limit A or None; objective (finite) or None; settings and stats: dicts of JSON values
-    /// (None, bool, int, float, str, lists, dicts; non-finite floats become null).
-    #[pyo3(signature = (robot, limits, current_limit, objective, settings, stats))]
+    /// (None, bool, int, float, str, lists, dicts; non-finite floats become null); environment:
+    /// the cell it was checked in (a dict of JSON values) or None.
+    #[pyo3(signature = (robot, limits, current_limit, objective, settings, stats, environment = None))]
     #[allow(clippy::too_many_arguments)]
     fn to_json(
         &self,
@@ -282,6 +283,7 @@ impl PyTrajectory {
         objective: Option<f64>,
         settings: &Bound<'_, PyDict>,
         stats: &Bound<'_, PyDict>,
+        environment: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<String> {
         guard(py, || {
             let limits = limits.map(
@@ -310,13 +312,16 @@ impl PyTrajectory {
                 objective,
                 settings: object_of(py, "settings", settings)?,
                 stats: object_of(py, "stats", stats)?,
+                environment: environment
+                    .map(|e| object_of(py, "environment", e))
+                    .transpose()?,
             };
             Ok(self.inner.clone().with_metadata(meta).to_json())
         })
     }
 
     /// Reads a trajectory file (cubearm-trajectory-2 or -1): (trajectory, metadata dict with
-    /// robot, limits (dict or None), objective, settings, stats).
+    /// robot, limits (dict or None), objective, settings, stats, environment (dict or None)).
     #[staticmethod]
     fn from_json<'py>(py: Python<'py>, text: &str) -> PyResult<(Self, Bound<'py, PyDict>)> {
         guard(py, || {
@@ -345,6 +350,10 @@ impl PyTrajectory {
             d.set_item("objective", m.objective)?;
             d.set_item("settings", py_of(py, &Value::Object(m.settings.clone()))?)?;
             d.set_item("stats", py_of(py, &Value::Object(m.stats.clone()))?)?;
+            match &m.environment {
+                None => d.set_item("environment", py.None())?,
+                Some(e) => d.set_item("environment", py_of(py, &Value::Object(e.clone()))?)?,
+            }
             Ok((
                 PyTrajectory {
                     inner: t.with_metadata(Metadata::default()),

@@ -41,6 +41,15 @@ fn metadata(nj: usize, objective: Option<f64>, extra: f64) -> Metadata {
         objective,
         settings,
         stats,
+        environment: (nj % 3 == 0).then(|| {
+            let mut e = Map::new();
+            e.insert("margin".into(), json!(0.005));
+            e.insert(
+                "boxes".into(),
+                json!([{"name": "table", "size": [0.5, 1.0, 0.04]}]),
+            );
+            e
+        }),
     }
 }
 
@@ -184,7 +193,7 @@ fn malformed_files_name_the_field() {
         ("{\"format\": 2}".into(), "format: expected a string, got a number"),
         ("{\"format\": \"cubearm-trajectory-9\"}".into(),
          "format: expected \"cubearm-trajectory-2\" (or the older \"cubearm-trajectory-1\"), got \"cubearm-trajectory-9\""),
-        (with(&["extra"], json!(1)), "extra: unknown key; known keys here: format, robot, dof, duration, knots, limits, objective, settings, stats"),
+        (with(&["extra"], json!(1)), "extra: unknown key; known keys here: format, robot, dof, duration, knots, limits, objective, settings, stats, environment"),
         (without(&["robot"]), "robot: missing"),
         (with(&["robot"], json!(["a"])), "robot: expected a string, got an array"),
         (with(&["dof"], json!(0)), "dof: expected an integer in [1, 64], got 0"),
@@ -218,6 +227,7 @@ fn malformed_files_name_the_field() {
         (with(&["objective"], json!("x")), "objective: expected a number or null, got a string"),
         (with(&["settings"], json!([])), "settings: expected an object, got an array"),
         (with(&["stats"], json!(1)), "stats: expected an object, got a number"),
+        (with(&["environment"], json!([1])), "environment: expected an object, got an array"),
     ] {
         assert_eq!(error(&text), format!("{p}{want}"), "{text}");
     }

@@ -74,6 +74,10 @@ impl Trajectory {
         value(&mut o, &Value::Object(self.meta.settings.clone()), 1);
         o.push_str(",\n  \"stats\": ");
         value(&mut o, &Value::Object(self.meta.stats.clone()), 1);
+        if let Some(env) = &self.meta.environment {
+            o.push_str(",\n  \"environment\": ");
+            value(&mut o, &Value::Object(env.clone()), 1);
+        }
         o.push_str("\n}\n");
         o
     }
@@ -132,6 +136,7 @@ fn read_v2(top: &At<'_>) -> Result<Trajectory, TrajectoryError> {
         "objective",
         "settings",
         "stats",
+        "environment",
     ])?;
     let robot = top.get("robot")?.string()?.to_string();
     let dof = top.get("dof")?.count(1, MAX_DOF)? as usize;
@@ -184,6 +189,10 @@ fn read_v2(top: &At<'_>) -> Result<Trajectory, TrajectoryError> {
         objective: top.optional_number("objective")?,
         settings: top.optional_object("settings")?,
         stats: top.optional_object("stats")?,
+        environment: top
+            .non_null("environment")
+            .map(|e| e.object().cloned())
+            .transpose()?,
     };
     Ok(traj.with_metadata(meta))
 }
@@ -246,6 +255,7 @@ fn read_v1(top: &At<'_>) -> Result<Trajectory, TrajectoryError> {
         objective: top.optional_number("objective")?,
         settings,
         stats: top.optional_object("stats")?,
+        environment: None,
     };
     Ok(Trajectory::from(&spline).with_metadata(meta))
 }

@@ -18,6 +18,9 @@ pub struct Metadata {
     pub settings: Map<String, Value>,
     /// Statistics (iterations, timings, repair factor): JSON values by name.
     pub stats: Map<String, Value>,
+    /// The cell it was checked in (`cubearm plan` records the task's environment boxes and
+    /// margin), JSON values by name; `None` when not recorded.
+    pub environment: Option<Map<String, Value>>,
 }
 
 /// Per-joint limits a trajectory was planned under, SI units; the motor model is the robot's.

@@ -55,14 +55,15 @@
 //!   },
 //!   "objective": 107.3,                 the planner's objective, or null
 //!   "settings": { ... },                planner settings (kT, kJ, abs_torque, method, ...)
-//!   "stats": { ... }                    planner statistics (iterations, timings, ...)
+//!   "stats": { ... },                   planner statistics (iterations, timings, ...)
+//!   "environment": { ... }              optional: the cell it was checked in (boxes, margin)
 //! }
 //! ```
 //!
 //! On read every field is checked and an error names it (`knots.positions[3][1]: expected a
 //! number, got null`): wrong JSON types, missing or unknown keys, wrong lengths, non-finite
 //! numbers, times that do not increase, knots that are not a rest-to-rest C2 trajectory
-//! ([`Trajectory::new`]). `settings` and `stats` hold any JSON values.
+//! ([`Trajectory::new`]). `settings`, `stats` and `environment` hold any JSON values.
 //!
 //! ## `cubearm-trajectory-1` (read only)
 //! The paper class as the Python package wrote it before: `via_points` ((m + 1) x J, rad) and
