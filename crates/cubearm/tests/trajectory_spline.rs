@@ -10,15 +10,32 @@ use cubearm::spline::Spline;
 use cubearm::trajectory::{Knots, Trajectory, TrajectoryError, CONTINUITY_TOL};
 use proptest::prelude::*;
 
-/// `a` within `1e-12 * cond` relative of `b`. The trajectory's interval lengths are its knot
-/// times' differences, the spline's the `h` it was given: they differ by up to `eps * T` (the
-/// rounding of the knot times), which is `eps * T / h` relative on an interval `h`; `cond`
-/// (>= 1) carries that factor for short intervals late in a long trajectory.
-fn close_cond(a: f64, b: f64, cond: f64, what: &str) {
+/// `a` within `1e-12 * cond * (1 + scale)` of `b`. The trajectory's interval lengths are its
+/// knot times' differences, the spline's the `h` it was given: they differ by up to `eps * T`
+/// (the rounding of the knot times), which is `eps * T / h` relative on an interval `h`; `cond`
+/// (>= 1) carries that factor for short intervals late in a long trajectory, and `scale` is the
+/// size of the terms the value is made of on its interval (not the value itself, which may be
+/// near 0 by cancellation).
+fn close_cond(a: f64, b: f64, cond: f64, scale: f64, what: &str) {
     assert!(
-        (a - b).abs() <= 1e-12 * cond * (1.0 + b.abs()),
+        (a - b).abs() <= 1e-12 * cond * (1.0 + scale.max(b.abs())),
         "{what}: trajectory {a} vs spline {b}"
     );
+}
+
+/// The size of the terms of derivative `order` of joint `j` at time `x` (0 at rest).
+fn term_scale(s: &Spline, x: f64, order: usize, j: usize) -> f64 {
+    let Some((i, _)) = s.locate(x) else {
+        return 0.0;
+    };
+    let (q, a, h) = (s.knot_positions(), s.knot_accelerations(), s.h()[i]);
+    let amax = a[(i, j)].abs().max(a[(i + 1, j)].abs());
+    match order {
+        0 => q[(i, j)].abs().max(q[(i + 1, j)].abs()) + h * h * amax,
+        1 => (q[(i + 1, j)] - q[(i, j)]).abs() / h + h * amax,
+        2 => amax,
+        _ => 2.0 * amax / h,
+    }
 }
 
 fn knots_of(t: &Trajectory) -> Knots {
@@ -50,7 +67,7 @@ proptest! {
         let d = s.duration();
         let h_min = s.h().iter().copied().fold(f64::INFINITY, f64::min);
         let cond = (d / (1000.0 * h_min)).max(1.0);
-        let close = |a: f64, b: f64, what: &str| close_cond(a, b, cond, what);
+        let close = |a: f64, b: f64, scale: f64, what: &str| close_cond(a, b, cond, scale, what);
         let mut times: Vec<f64> = (0..40).map(|_| rng.uniform(-0.1 * d, 1.1 * d)).collect();
         times.extend_from_slice(s.knot_times());
         let (mut a, mut b) = (vec![0.0; nj], vec![0.0; nj]);
@@ -59,7 +76,7 @@ proptest! {
                 t.derivative_at(order, x, &mut a);
                 s.derivative_at(order, x, &mut b);
                 for j in 0..nj {
-                    close(a[j], b[j], &format!("order {order} joint {j} t {x}"));
+                    close(a[j], b[j], term_scale(&s, x, order, j), &format!("order {order} joint {j} t {x}"));
                 }
             }
         }
@@ -74,20 +91,21 @@ proptest! {
                 t.derivative_at(order, x, &mut a);
                 for j in 0..nj {
                     prop_assert_eq!(m[(r, j)], a[j], "sample order {} row {} joint {}", order, r, j);
-                    close(m[(r, j)], ms[(r, j)], "sample");
+                    close(m[(r, j)], ms[(r, j)], term_scale(&s, x, order, j), "sample");
                 }
             }
         }
         for j in 0..nj {
-            close(t.squared_jerk(j), s.squared_jerk(j), "squared jerk");
+            close(t.squared_jerk(j), s.squared_jerk(j), 0.0, "squared jerk");
             for i in 0..s.interval_count() {
                 for (x, y) in [(t.position_range(i, j), s.position_range(i, j)),
                                (t.velocity_range(i, j), s.velocity_range(i, j)),
                                (t.acceleration_range(i, j), s.acceleration_range(i, j))] {
-                    close(x.min.value, y.min.value, "range min");
-                    close(x.max.value, y.max.value, "range max");
+                    let sc = y.min.value.abs().max(y.max.value.abs());
+                    close(x.min.value, y.min.value, sc, "range min");
+                    close(x.max.value, y.max.value, sc, "range max");
                 }
-                close(t.jerk(i, j), s.jerk(i, j), "jerk");
+                close(t.jerk(i, j), s.jerk(i, j), 0.0, "jerk");
             }
         }
     }
