@@ -241,7 +241,7 @@ ALLOWED = {
     "huge": {"ok", "cubearm", "extract"},
 }
 #: (case, argument) whose array may have any number of columns: a spline of any joint count.
-ANY_WIDTH = {("Spline", 0)}
+ANY_WIDTH = {("Spline", 0), ("Trajectory.paper", 0)}  # a trajectory of any joint count
 
 
 @pytest.mark.parametrize("name", sorted(CASES))

@@ -182,7 +182,7 @@ def test_knot_errors_are_input_errors() -> None:
         Trajectory.from_knots(R, [0.0, 0.6, 0.6, 3.7], a.knot_positions, a.knot_accelerations, a.via_knots)
     with pytest.raises(InputError, match=r"via: the last via-point must be knot 3"):
         Trajectory.from_knots(R, a.knot_times, a.knot_positions, a.knot_accelerations, [0, 2])
-    with pytest.raises(InputError, match=r"trajectory: 2 joints, but the robot 'powercube6' has 6"):
+    with pytest.raises(InputError, match=r"trajectory: expected 6 joints \(the robot's, 'powercube6'\), got 2"):
         Trajectory.from_knots(R, [0.0, 1.0], np.zeros((2, 2)), np.zeros((2, 2)), [0, 1])
 
 

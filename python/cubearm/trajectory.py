@@ -122,8 +122,8 @@ class Trajectory:
             raise InputError(f"robot: expected a cubearm.Robot, got {type(robot).__name__}")
         self._t = native
         self.robot = robot
-        if native.joints != len(robot.q_min):
-            raise InputError(f"trajectory: {native.joints} joints, but the robot {robot.name!r} has {len(robot.q_min)}")
+        if native.joints != robot.dof:
+            raise InputError(f"trajectory: expected {robot.dof} joints (the robot's, {robot.name!r}), got {native.joints}")
         self.limits = limits if limits is not None else Limits.from_robot(robot)
         if not isinstance(self.limits, Limits):
             raise InputError(f"limits: expected a cubearm.Limits, got {type(self.limits).__name__}")
@@ -274,7 +274,8 @@ class Trajectory:
 
     def current(self, t: ArrayLike) -> tuple[Array, Array]:
         """Predicted total motor current at times ``t`` (s), A: the Igap + velocity part
-        (the paper's dash-dot line) and the total with the torque term (dashed line)."""
+        (the paper's dash-dot line) and the total with the torque term (dashed line).
+        Needs the robot's motor model (ModelError naming the first joint without one)."""
         ta, _ = _times(t)
         v, tot = _native.trajectory_current(self.robot._r, self._t, ta, self.abs_torque)
         return np.asarray(v), np.asarray(tot)
@@ -299,7 +300,8 @@ class Trajectory:
             ``velocity``, ``acceleration``, ``jerk``, ``position``: the largest ratio to the
             limit per joint (position: distance from the range's centre over its half-width);
             ``current``: the largest total current (``|tau|`` term) over its limit (0 without
-            one); ``max_current`` (A) and ``max_current_time`` (s); ``samples``, ``rate_hz``;
+            one); ``max_current`` (A) and ``max_current_time`` (s), None for a robot without a
+            motor model (which needs one only with a current limit); ``samples``, ``rate_hz``;
             ``peaks``: per family and joint ``{ratio, t, value, limit}``; ``worst``: the largest
             ratio of all (``family``, ``joint`` from 1 or None, ``ratio``, ``t``, ``value``,
             ``limit``, ``message`` such as "velocity limit of joint 3 exceeded by 4.1% at
@@ -329,17 +331,19 @@ class Trajectory:
         return np.asarray(self._t.sample_times(float(rate_hz)))
 
     def to_csv(self, path: str, rate_hz: float = 100.0) -> None:
-        """Writes time, q, qd, qdd, qddd of every joint and the predicted current, sampled at
-        ``rate_hz`` (the times of :meth:`sample_times`, at most 2e6 rows), SI units; written
-        whole or not at all."""
+        """Writes time, q, qd, qdd, qddd of every joint and the predicted current (only for a
+        robot with a motor model), sampled at ``rate_hz`` (the times of :meth:`sample_times`,
+        at most 2e6 rows), SI units; written whole or not at all."""
         _bounds.samples("rate_hz", rate_hz, self.duration, joints=1, cap=_bounds.MAX_CSV_ROWS)
         t = self.sample_times(rate_hz)
         q, qd, qdd, qddd = self.sample(t)
-        iv, it = self.current(t)
         n = self.dof
         cols = ["t"] + [f"{c}{j}" for c in ("q", "qd", "qdd", "qddd") for j in range(1, n + 1)]
-        cols += ["current_velocity", "current_total"]
-        data = np.column_stack([t, q, qd, qdd, qddd, iv, it])
+        columns = [t, q, qd, qdd, qddd]
+        if self.robot.has_motor_model:
+            cols += ["current_velocity", "current_total"]
+            columns += list(self.current(t))
+        data = np.column_stack(columns)
         lines = [",".join(cols)] + [",".join(f"{v:.10g}" for v in row) for row in data]
         write_atomic(path, "\n".join(lines) + "\n")
 

@@ -158,24 +158,25 @@ fn trajectory_benches(c: &mut Criterion) {
     for p in 1..=m {
         for (j, joint) in r.joints.iter().enumerate() {
             let step = 0.6 * (2.0 * unit() - 1.0);
-            via[(p, j)] = (via[(p - 1, j)] + step).clamp(joint.q_min * 0.8, joint.q_max * 0.8);
+            via[(p, j)] = (via[(p - 1, j)] + step).clamp(joint.limits.q_min * 0.8, joint.limits.q_max * 0.8);
         }
     }
     let spline = Spline::new(&via, &vec![60.0 / (m + 2) as f64; m + 2]).unwrap();
     let traj = Trajectory::from(&spline);
-    let joints = r
-        .joints
-        .iter()
-        .map(|j| JointLimits {
-            velocity: j.actuator.max_velocity,
-            acceleration: j.actuator.max_acceleration,
-            jerk: j.actuator.max_jerk,
-            position_min: j.q_min,
-            position_max: j.q_max,
-            i_gap: j.actuator.igap,
-            kb: j.actuator.kb,
-            km: j.actuator.km,
-            gear: j.actuator.gear_ratio,
+    let joints = (0..r.dof())
+        .map(|k| {
+            let (l, m) = (&r.joints[k].limits, r.motor(k).unwrap());
+            JointLimits {
+                velocity: l.velocity,
+                acceleration: l.acceleration,
+                jerk: l.jerk,
+                position_min: l.q_min,
+                position_max: l.q_max,
+                i_gap: m.igap,
+                kb: m.kb,
+                km: m.km,
+                gear: m.gear_ratio,
+            }
         })
         .collect();
     let limits = Limits::new(joints, 25.0).unwrap();

@@ -4,6 +4,7 @@
 //! counts; the worst violation in words.
 #![allow(clippy::needless_range_loop)] // index loops mirror the math in these checks
 
+mod arms;
 mod common;
 
 use common::{test_limits, Rng, TestDyn};
@@ -142,19 +143,20 @@ fn every_peak_matches_the_plain_computation() {
 }
 
 fn arm_limits(r: &Robot, current: f64) -> Limits {
-    let joints = r
-        .joints
-        .iter()
-        .map(|j| JointLimits {
-            velocity: j.actuator.max_velocity,
-            acceleration: j.actuator.max_acceleration,
-            jerk: j.actuator.max_jerk,
-            position_min: j.q_min,
-            position_max: j.q_max,
-            i_gap: j.actuator.igap,
-            kb: j.actuator.kb,
-            km: j.actuator.km,
-            gear: j.actuator.gear_ratio,
+    let joints = (0..r.dof())
+        .map(|k| {
+            let (l, m) = (&r.joints[k].limits, r.motor(k).unwrap());
+            JointLimits {
+                velocity: l.velocity,
+                acceleration: l.acceleration,
+                jerk: l.jerk,
+                position_min: l.q_min,
+                position_max: l.q_max,
+                i_gap: m.igap,
+                kb: m.kb,
+                km: m.km,
+                gear: m.gear_ratio,
+            }
         })
         .collect();
     Limits::new(joints, current).unwrap()
@@ -169,11 +171,66 @@ fn arm_dynamics_batch_matches_single_calls() {
     let lim = arm_limits(&r, 25.0);
     for &(m, lo, hi) in &[(3, 0.3, 1.5), (12, 1.0, 3.0)] {
         let via = DMatrix::from_fn(m + 1, 6, |_, j| {
-            rng.uniform(0.8 * r.joints[j].q_min, 0.8 * r.joints[j].q_max)
+            rng.uniform(0.8 * r.joints[j].limits.q_min, 0.8 * r.joints[j].limits.q_max)
         });
         let h: Vec<f64> = (0..m + 2).map(|_| rng.uniform(lo, hi)).collect();
         let t = Trajectory::from(&Spline::new(&via, &h).unwrap());
         assert_matches_plain(&t, &lim, &r, 1000.0);
+    }
+}
+
+/// The test arms' limits with a made-up motor model (the check takes any coefficients; the
+/// Panda and the snake have none of their own), so that the current is not zero.
+fn made_up_motor_limits(r: &Robot) -> Limits {
+    let joints = (0..r.dof())
+        .map(|k| {
+            let l = &r.joints[k].limits;
+            JointLimits {
+                velocity: l.velocity,
+                acceleration: l.acceleration,
+                jerk: l.jerk,
+                position_min: l.q_min,
+                position_max: l.q_max,
+                i_gap: 0.2 + 0.05 * k as f64,
+                kb: 0.01 + 0.002 * k as f64,
+                km: 0.5 + 0.1 * k as f64,
+                gear: 100.0 + 10.0 * k as f64,
+            }
+        })
+        .collect();
+    Limits::new(joints, 25.0).unwrap()
+}
+
+/// The dense check of the 7-joint Panda and the 10-joint snake (a prismatic rail, a tool frame)
+/// with their own dynamics: every peak, time and value as the plain per-sample computation, on
+/// any number of threads.
+#[test]
+fn arms_of_7_and_10_joints_match_the_plain_computation() {
+    for name in ["panda", "snake10"] {
+        let r = arms::test_arm(name);
+        let n = r.dof();
+        let lim = made_up_motor_limits(&r);
+        let mut rng = Rng(n as u64);
+        for &(m, lo, hi) in &[(2, 0.4, 1.2), (9, 0.5, 2.5)] {
+            let via = DMatrix::from_fn(m + 1, n, |_, j| {
+                let l = &r.joints[j].limits;
+                rng.uniform(0.8 * l.q_min, 0.8 * l.q_max)
+            });
+            let h: Vec<f64> = (0..m + 2).map(|_| rng.uniform(lo, hi)).collect();
+            let t = Trajectory::from(&Spline::new(&via, &h).unwrap());
+            assert_eq!(t.joints(), n);
+            assert_matches_plain(&t, &lim, &r, 1000.0);
+            // 20 000 samples and more go over threads: the same report
+            let long = t.scaled(20.0).unwrap();
+            assert_matches_plain(&long, &lim, &r, 1000.0);
+        }
+        // a trajectory of another joint count is refused, naming both counts
+        let other = random_trajectory(&mut rng, 2, n - 1, (0.5, 1.0));
+        let e = dense_check(&other, &lim, &r, 100.0).unwrap_err().to_string();
+        assert_eq!(
+            e,
+            format!("limits: expected {} joints (the trajectory's), got {n}", n - 1)
+        );
     }
 }
 
