@@ -122,8 +122,7 @@ class Trajectory:
             raise InputError(f"robot: expected a cubearm.Robot, got {type(robot).__name__}")
         self._t = native
         self.robot = robot
-        if native.joints != robot.dof:
-            raise InputError(f"trajectory: expected {robot.dof} joints (the robot's, {robot.name!r}), got {native.joints}")
+        _same_joints(native, robot)
         self.limits = limits if limits is not None else Limits.from_robot(robot)
         if not isinstance(self.limits, Limits):
             raise InputError(f"limits: expected a cubearm.Limits, got {type(self.limits).__name__}")
@@ -372,6 +371,9 @@ class Trajectory:
             if not meta["robot"]:
                 raise InputError("trajectory JSON: the file names no robot; pass robot=")
             robot = Robot.load(meta["robot"])
+        if not isinstance(robot, Robot):
+            raise InputError(f"robot: expected a cubearm.Robot, got {type(robot).__name__}")
+        _same_joints(native, robot)  # before the file's limits are read for it
         settings = dict(meta["settings"])
         kT, kJ = settings.pop("kT", None), settings.pop("kJ", None)
         abs_torque = settings.pop("abs_torque", True)
@@ -389,6 +391,11 @@ class Trajectory:
                             stats=meta["stats"], settings=settings)
         t.environment = meta["environment"]
         return t
+
+
+def _same_joints(native: Any, robot: Robot) -> None:
+    if native.joints != robot.dof:
+        raise InputError(f"trajectory: expected {robot.dof} joints (the robot's, {robot.name!r}), got {native.joints}")
 
 
 __all__ = ["Trajectory", "CHECK_TOL"]
