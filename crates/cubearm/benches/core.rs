@@ -158,7 +158,8 @@ fn trajectory_benches(c: &mut Criterion) {
     for p in 1..=m {
         for (j, joint) in r.joints.iter().enumerate() {
             let step = 0.6 * (2.0 * unit() - 1.0);
-            via[(p, j)] = (via[(p - 1, j)] + step).clamp(joint.limits.q_min * 0.8, joint.limits.q_max * 0.8);
+            via[(p, j)] =
+                (via[(p - 1, j)] + step).clamp(joint.limits.q_min * 0.8, joint.limits.q_max * 0.8);
         }
     }
     let spline = Spline::new(&via, &vec![60.0 / (m + 2) as f64; m + 2]).unwrap();

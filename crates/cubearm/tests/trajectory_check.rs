@@ -171,7 +171,10 @@ fn arm_dynamics_batch_matches_single_calls() {
     let lim = arm_limits(&r, 25.0);
     for &(m, lo, hi) in &[(3, 0.3, 1.5), (12, 1.0, 3.0)] {
         let via = DMatrix::from_fn(m + 1, 6, |_, j| {
-            rng.uniform(0.8 * r.joints[j].limits.q_min, 0.8 * r.joints[j].limits.q_max)
+            rng.uniform(
+                0.8 * r.joints[j].limits.q_min,
+                0.8 * r.joints[j].limits.q_max,
+            )
         });
         let h: Vec<f64> = (0..m + 2).map(|_| rng.uniform(lo, hi)).collect();
         let t = Trajectory::from(&Spline::new(&via, &h).unwrap());
@@ -226,10 +229,15 @@ fn arms_of_7_and_10_joints_match_the_plain_computation() {
         }
         // a trajectory of another joint count is refused, naming both counts
         let other = random_trajectory(&mut rng, 2, n - 1, (0.5, 1.0));
-        let e = dense_check(&other, &lim, &r, 100.0).unwrap_err().to_string();
+        let e = dense_check(&other, &lim, &r, 100.0)
+            .unwrap_err()
+            .to_string();
         assert_eq!(
             e,
-            format!("limits: expected {} joints (the trajectory's), got {n}", n - 1)
+            format!(
+                "limits: expected {} joints (the trajectory's), got {n}",
+                n - 1
+            )
         );
     }
 }
