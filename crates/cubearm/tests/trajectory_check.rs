@@ -142,24 +142,35 @@ fn every_peak_matches_the_plain_computation() {
     }
 }
 
-fn arm_limits(r: &Robot, current: f64) -> Limits {
+/// The robot file's limits with the current model `motor(k)` = (Igap, KB, KM, gear) of joint
+/// `k` and the current limit 25 A.
+fn limits_with(r: &Robot, motor: impl Fn(usize) -> (f64, f64, f64, f64)) -> Limits {
     let joints = (0..r.dof())
         .map(|k| {
-            let (l, m) = (&r.joints[k].limits, r.motor(k).unwrap());
+            let l = &r.joints[k].limits;
+            let (i_gap, kb, km, gear) = motor(k);
             JointLimits {
                 velocity: l.velocity,
                 acceleration: l.acceleration,
                 jerk: l.jerk,
                 position_min: l.q_min,
                 position_max: l.q_max,
-                i_gap: m.igap,
-                kb: m.kb,
-                km: m.km,
-                gear: m.gear_ratio,
+                i_gap,
+                kb,
+                km,
+                gear,
             }
         })
         .collect();
-    Limits::new(joints, current).unwrap()
+    Limits::new(joints, 25.0).unwrap()
+}
+
+/// The robot's own limits and motor model, 25 A.
+fn arm_limits(r: &Robot) -> Limits {
+    limits_with(r, |k| {
+        let m = r.motor(k).unwrap();
+        (m.igap, m.kb, m.km, m.gear_ratio)
+    })
 }
 
 /// The arm's batched RNEA (four lanes, several threads on a long check) gives the single calls'
@@ -168,7 +179,7 @@ fn arm_limits(r: &Robot, current: f64) -> Limits {
 fn arm_dynamics_batch_matches_single_calls() {
     let r = Robot::powercube6();
     let mut rng = Rng(42);
-    let lim = arm_limits(&r, 25.0);
+    let lim = arm_limits(&r);
     for &(m, lo, hi) in &[(3, 0.3, 1.5), (12, 1.0, 3.0)] {
         let via = DMatrix::from_fn(m + 1, 6, |_, j| {
             rng.uniform(
@@ -185,23 +196,15 @@ fn arm_dynamics_batch_matches_single_calls() {
 /// The test arms' limits with a made-up motor model (the check takes any coefficients; the
 /// Panda and the snake have none of their own), so that the current is not zero.
 fn made_up_motor_limits(r: &Robot) -> Limits {
-    let joints = (0..r.dof())
-        .map(|k| {
-            let l = &r.joints[k].limits;
-            JointLimits {
-                velocity: l.velocity,
-                acceleration: l.acceleration,
-                jerk: l.jerk,
-                position_min: l.q_min,
-                position_max: l.q_max,
-                i_gap: 0.2 + 0.05 * k as f64,
-                kb: 0.01 + 0.002 * k as f64,
-                km: 0.5 + 0.1 * k as f64,
-                gear: 100.0 + 10.0 * k as f64,
-            }
-        })
-        .collect();
-    Limits::new(joints, 25.0).unwrap()
+    limits_with(r, |k| {
+        let k = k as f64;
+        (
+            0.2 + 0.05 * k,
+            0.01 + 0.002 * k,
+            0.5 + 0.1 * k,
+            100.0 + 10.0 * k,
+        )
+    })
 }
 
 /// The dense check of the 7-joint Panda and the 10-joint snake (a prismatic rail, a tool frame)
@@ -245,7 +248,7 @@ fn arms_of_7_and_10_joints_match_the_plain_computation() {
 #[test]
 fn currents_are_the_formula() {
     let r = Robot::powercube6();
-    let lim = arm_limits(&r, 25.0);
+    let lim = arm_limits(&r);
     let mut rng = Rng(3);
     let via = DMatrix::from_fn(4, 6, |_, _| rng.uniform(-1.0, 1.0));
     let t = Trajectory::from(&Spline::new(&via, &[0.4, 1.0, 1.2, 0.9, 0.4]).unwrap());
