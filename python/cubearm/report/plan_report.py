@@ -28,7 +28,10 @@ def write_plan_report(out: Path, planned: Any, check: dict[str, Any]) -> tuple[P
     for k in ("velocity", "acceleration", "jerk", "position"):
         md.append(f"| {k} | " + " | ".join(f"{v:.4f}" for v in check[k]) + " |")
     limit = "off" if traj.current_limit is None else f"{traj.current_limit:g} A"
-    md += ["", f"Peak predicted current {check['max_current']:.3f} A at {check['max_current_time']:.2f} s (limit {limit}).", ""]
+    if check["max_current"] is None:  # no motor model: no current to predict
+        md += ["", "No predicted current: the arm has no motor model.", ""]
+    else:
+        md += ["", f"Peak predicted current {check['max_current']:.3f} A at {check['max_current_time']:.2f} s (limit {limit}).", ""]
     col = planned.collision
     if col is not None:
         md += [f"Collision check along the trajectory: {col}.", ""]
