@@ -285,19 +285,19 @@ class Robot:
     # -- kinematics -----------------------------------------------------------------------------
     def fk(self, q: ArrayLike) -> Array:
         """Tool pose in the world frame: q (dof,) -> (4, 4); q (n, dof) -> (n, 4, 4)."""
-        return _native.fk(self._r, _f64("q", q))
+        return _native.fk(self._r, q)
 
     def link_poses(self, q: ArrayLike) -> Array:
         """Poses of the link frames in the world frame (the last is the flange): q (dof,) ->
         (dof, 4, 4); q (n, dof) -> (n, dof, 4, 4)."""
-        return _native.link_poses(self._r, _f64("q", q))
+        return _native.link_poses(self._r, q)
 
     def jacobian(self, q: ArrayLike) -> Array:
         """Geometric Jacobian of the tool frame in world axes: (6, dof) or (n, 6, dof).
 
         Rows 0-2 give the tool origin's linear velocity (m/s), rows 3-5 its angular velocity
         (rad/s), per unit joint velocity (rad/s, or m/s for a prismatic joint)."""
-        return _native.jacobian(self._r, _f64("q", q))
+        return _native.jacobian(self._r, q)
 
     # -- inverse kinematics ---------------------------------------------------------------------
     def ik(self, T: ArrayLike, q_ref: ArrayLike | None = None) -> Array | list[Array]:
@@ -364,27 +364,27 @@ class Robot:
     def rnea(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> Array:
         """Inverse dynamics: joint torques (N m; N for prismatic joints) for q (rad), qd (rad/s),
         qdd (rad/s^2), gravity and friction included; (dof,) or (n, dof)."""
-        return _native.rnea(self._r, _f64("q", q), _f64("qd", qd), _f64("qdd", qdd))
+        return _native.rnea(self._r, q, qd, qdd)
 
     def gravity(self, q: ArrayLike) -> Array:
         """Gravity torques G(q), N m."""
-        return _native.gravity(self._r, _f64("q", q))
+        return _native.gravity(self._r, q)
 
     def coriolis(self, q: ArrayLike, qd: ArrayLike) -> Array:
         """Coriolis and centripetal torques C(q, qd) qd, N m."""
-        return _native.coriolis(self._r, _f64("q", q), _f64("qd", qd))
+        return _native.coriolis(self._r, q, qd)
 
     def nonlinear_effects(self, q: ArrayLike, qd: ArrayLike) -> Array:
         """C(q, qd) qd + F(qd) + G(q), N m: the torques at zero acceleration."""
-        return _native.nonlinear_effects(self._r, _f64("q", q), _f64("qd", qd))
+        return _native.nonlinear_effects(self._r, q, qd)
 
     def mass_matrix(self, q: ArrayLike) -> Array:
         """Joint-space inertia matrix M(q) (CRBA), kg m^2: (dof, dof) or (n, dof, dof)."""
-        return _native.mass_matrix(self._r, _f64("q", q))
+        return _native.mass_matrix(self._r, q)
 
     def forward_dynamics(self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> Array:
         """Joint accelerations (rad/s^2) produced by torques tau (N m) at q, qd."""
-        return _native.forward_dynamics(self._r, _f64("q", q), _f64("qd", qd), _f64("tau", tau))
+        return _native.forward_dynamics(self._r, q, qd, tau)
 
     # -- collision ------------------------------------------------------------------------------
     def collision_model(self, **options: Any) -> "CollisionModel":

@@ -3,7 +3,48 @@
 use crate::errors::input;
 use numpy::ndarray::{Array, ArrayD, IxDyn};
 use numpy::{IntoPyArray, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn};
+use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
+use pyo3::sync::PyOnceLock;
+
+/// `numpy.asarray`, looked up once.
+static ASARRAY: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
+
+/// A float64 array argument as Python passed it: the NumPy array itself when it is one (no
+/// copy, no call into NumPy), else `numpy.asarray(x, dtype=float64)` (a list, an int or
+/// float32 array, a scalar). A value that is not numbers is an `InputError` naming the
+/// argument: `q: expected numbers, got str (could not convert ...)`.
+///
+/// (This replaced `np.require(np.asarray(x, float64), requirements="C")` in the Python
+/// facade: 0.68 us per argument, twice the 6-joint FK kernel; the fast path here costs about
+/// 40 ns.)
+pub fn f64_array<'py>(
+    py: Python<'py>,
+    name: &str,
+    x: &Bound<'py, PyAny>,
+) -> PyResult<PyReadonlyArrayDyn<'py, f64>> {
+    let converted;
+    let a = match x.cast::<PyArrayDyn<f64>>() {
+        Ok(a) => a,
+        Err(_) => {
+            let asarray = ASARRAY.import(py, "numpy", "asarray")?;
+            converted = match asarray.call1((x, "float64")) {
+                Ok(a) => a.cast_into::<PyArrayDyn<f64>>()?,
+                Err(e) if e.is_instance_of::<PyTypeError>(py) || e.is_instance_of::<PyValueError>(py) => {
+                    let kind = x.get_type().name()?;
+                    return Err(input(
+                        py,
+                        format!("{name}: expected numbers, got {kind} ({})", e.value(py)),
+                    ));
+                }
+                Err(e) => return Err(e),
+            };
+            &converted
+        }
+    };
+    a.try_readonly()
+        .map_err(|e| input(py, format!("{name}: cannot read the array: {e}")))
+}
 
 fn shape_str(s: &[usize]) -> String {
     match s.len() {
@@ -255,6 +296,12 @@ where
     // SAFETY: the array was just created here, is C-contiguous and not yet shared with Python
     // code, so nothing else reads or writes it while it is filled (the GIL is released then).
     let out: &mut [f64] = unsafe { arr.as_slice_mut().expect("a new array is contiguous") };
+    if !batched {
+        // one configuration keeps the GIL: releasing and taking it back costs more than
+        // the sub-microsecond kernels
+        f(0, out);
+        return arr;
+    }
     py.detach(|| {
         if n >= PARALLEL_MIN {
             // tasks of at least 64 rows: shorter ones cost more to schedule than they save

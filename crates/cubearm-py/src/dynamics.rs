@@ -1,6 +1,8 @@
 //! Inverse dynamics, mass matrix and forward dynamics, single or batch, for any number of joints.
 
-use crate::arrays::{fill_blocks, fill_rows, joint_slice, map_rows, output, same_rows, JointRows};
+use crate::arrays::{
+    f64_array, fill_blocks, fill_rows, joint_slice, map_rows, output, same_rows, JointRows,
+};
 use crate::errors::{guard, to_py};
 use crate::model::PyRobot;
 use cubearm::dynamics as dy;
@@ -11,20 +13,22 @@ use pyo3::prelude::*;
 /// the call's overhead negligible, short enough to share a batch between the threads.
 const RNEA_BLOCK: usize = 64;
 
-/// Reads named joint arrays of the robot's dof and equal shape.
-fn read<'a, 'py>(
+/// Reads named joint arguments of the robot's dof and equal shape (fixed-size arrays: no
+/// allocation on the single-call path).
+fn read<'a, 'py, const K: usize>(
     py: Python<'py>,
     dof: usize,
-    named: &[(&str, &'a PyReadonlyArrayDyn<'py, f64>)],
-) -> PyResult<Vec<JointRows<'a>>> {
-    let all = named
-        .iter()
-        .map(|(name, a)| joint_slice(py, name, a, dof))
-        .collect::<PyResult<Vec<_>>>()?;
-    let names: Vec<&str> = named.iter().map(|(n, _)| *n).collect();
-    let refs: Vec<&JointRows<'_>> = all.iter().collect();
+    named: [(&str, &'a PyReadonlyArrayDyn<'py, f64>); K],
+) -> PyResult<[JointRows<'a>; K]> {
+    let mut rows: [Option<JointRows<'a>>; K] = std::array::from_fn(|_| None);
+    for (slot, (name, a)) in rows.iter_mut().zip(named) {
+        *slot = Some(joint_slice(py, name, a, dof)?);
+    }
+    let rows = rows.map(|r| r.expect("every row was read"));
+    let names = named.map(|(n, _)| n);
+    let refs: [&JointRows<'a>; K] = std::array::from_fn(|k| &rows[k]);
     same_rows(py, &names, &refs)?;
-    Ok(all)
+    Ok(rows)
 }
 
 /// Joint torques (N m; N for prismatic joints) for q, qd, qdd; gravity and friction included.
@@ -32,16 +36,19 @@ fn read<'a, 'py>(
 fn rnea<'py>(
     py: Python<'py>,
     robot: &PyRobot,
-    q: PyReadonlyArrayDyn<'py, f64>,
-    qd: PyReadonlyArrayDyn<'py, f64>,
-    qdd: PyReadonlyArrayDyn<'py, f64>,
+    q: &Bound<'py, PyAny>,
+    qd: &Bound<'py, PyAny>,
+    qdd: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     guard(py, || {
         // the NumPy buffers themselves, and the core's batch over blocks of rows (four states
         // per vector pass): no copy into rows, no call per state
         let r = &robot.inner;
         let n = r.dof();
-        let a = read(py, n, &[("q", &q), ("qd", &qd), ("qdd", &qdd)])?;
+        let q = f64_array(py, "q", q)?;
+        let qd = f64_array(py, "qd", qd)?;
+        let qdd = f64_array(py, "qdd", qdd)?;
+        let a = read(py, n, [("q", &q), ("qd", &qd), ("qdd", &qdd)])?;
         let (q, qd, qdd) = (&a[0].flat, &a[1].flat, &a[2].flat);
         Ok(fill_blocks(
             py,
@@ -62,11 +69,12 @@ fn rnea<'py>(
 fn gravity<'py>(
     py: Python<'py>,
     robot: &PyRobot,
-    q: PyReadonlyArrayDyn<'py, f64>,
+    q: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     guard(py, || {
         let r = &robot.inner;
-        let a = read(py, r.dof(), &[("q", &q)])?;
+        let q = f64_array(py, "q", q)?;
+        let a = read(py, r.dof(), [("q", &q)])?;
         Ok(fill_rows(
             py,
             a[0].len(),
@@ -82,12 +90,14 @@ fn gravity<'py>(
 fn coriolis<'py>(
     py: Python<'py>,
     robot: &PyRobot,
-    q: PyReadonlyArrayDyn<'py, f64>,
-    qd: PyReadonlyArrayDyn<'py, f64>,
+    q: &Bound<'py, PyAny>,
+    qd: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     guard(py, || {
         let r = &robot.inner;
-        let a = read(py, r.dof(), &[("q", &q), ("qd", &qd)])?;
+        let q = f64_array(py, "q", q)?;
+        let qd = f64_array(py, "qd", qd)?;
+        let a = read(py, r.dof(), [("q", &q), ("qd", &qd)])?;
         Ok(fill_rows(
             py,
             a[0].len(),
@@ -103,12 +113,14 @@ fn coriolis<'py>(
 fn nonlinear_effects<'py>(
     py: Python<'py>,
     robot: &PyRobot,
-    q: PyReadonlyArrayDyn<'py, f64>,
-    qd: PyReadonlyArrayDyn<'py, f64>,
+    q: &Bound<'py, PyAny>,
+    qd: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     guard(py, || {
         let r = &robot.inner;
-        let a = read(py, r.dof(), &[("q", &q), ("qd", &qd)])?;
+        let q = f64_array(py, "q", q)?;
+        let qd = f64_array(py, "qd", qd)?;
+        let a = read(py, r.dof(), [("q", &q), ("qd", &qd)])?;
         Ok(fill_rows(
             py,
             a[0].len(),
@@ -124,12 +136,13 @@ fn nonlinear_effects<'py>(
 fn mass_matrix<'py>(
     py: Python<'py>,
     robot: &PyRobot,
-    q: PyReadonlyArrayDyn<'py, f64>,
+    q: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     guard(py, || {
         let r = &robot.inner;
         let n = r.dof();
-        let a = read(py, n, &[("q", &q)])?;
+        let q = f64_array(py, "q", q)?;
+        let a = read(py, n, [("q", &q)])?;
         Ok(fill_rows(
             py,
             a[0].len(),
@@ -145,14 +158,17 @@ fn mass_matrix<'py>(
 fn forward_dynamics<'py>(
     py: Python<'py>,
     robot: &PyRobot,
-    q: PyReadonlyArrayDyn<'py, f64>,
-    qd: PyReadonlyArrayDyn<'py, f64>,
-    tau: PyReadonlyArrayDyn<'py, f64>,
+    q: &Bound<'py, PyAny>,
+    qd: &Bound<'py, PyAny>,
+    tau: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     guard(py, || {
         let r = &robot.inner;
         let n = r.dof();
-        let a = read(py, n, &[("q", &q), ("qd", &qd), ("tau", &tau)])?;
+        let q = f64_array(py, "q", q)?;
+        let qd = f64_array(py, "qd", qd)?;
+        let tau = f64_array(py, "tau", tau)?;
+        let a = read(py, n, [("q", &q), ("qd", &qd), ("tau", &tau)])?;
         let out: cubearm::Result<Vec<cubearm::JointVec>> = py.detach(|| {
             map_rows(a[0].len(), |i| {
                 dy::forward_dynamics(r, a[0].row(i), a[1].row(i), a[2].row(i))

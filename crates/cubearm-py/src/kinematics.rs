@@ -1,11 +1,11 @@
 //! Forward kinematics and the Jacobian, single or batch, for any number of joints.
 
-use crate::arrays::{fill_rows, joint_slice, write_matrix};
+use crate::arrays::{f64_array, fill_rows, joint_slice, write_matrix};
 use crate::errors::guard;
 use crate::model::PyRobot;
 use cubearm::kinematics;
 use cubearm::{Frame, MAX_DOF};
-use numpy::{PyArrayDyn, PyReadonlyArrayDyn};
+use numpy::PyArrayDyn;
 use pyo3::prelude::*;
 
 /// Tool poses in the world frame: q (dof,) -> (4, 4); q (n, dof) -> (n, 4, 4).
@@ -13,10 +13,11 @@ use pyo3::prelude::*;
 fn fk<'py>(
     py: Python<'py>,
     robot: &PyRobot,
-    q: PyReadonlyArrayDyn<'py, f64>,
+    q: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     guard(py, || {
         let r = &robot.inner;
+        let q = f64_array(py, "q", q)?;
         let rows = joint_slice(py, "q", &q, r.dof())?;
         Ok(fill_rows(
             py,
@@ -33,11 +34,12 @@ fn fk<'py>(
 fn link_poses<'py>(
     py: Python<'py>,
     robot: &PyRobot,
-    q: PyReadonlyArrayDyn<'py, f64>,
+    q: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     guard(py, || {
         let r = &robot.inner;
         let n = r.dof();
+        let q = f64_array(py, "q", q)?;
         let rows = joint_slice(py, "q", &q, n)?;
         Ok(fill_rows(
             py,
@@ -61,11 +63,12 @@ fn link_poses<'py>(
 fn jacobian<'py>(
     py: Python<'py>,
     robot: &PyRobot,
-    q: PyReadonlyArrayDyn<'py, f64>,
+    q: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     guard(py, || {
         let r = &robot.inner;
         let n = r.dof();
+        let q = f64_array(py, "q", q)?;
         let rows = joint_slice(py, "q", &q, n)?;
         Ok(fill_rows(
             py,
