@@ -12,6 +12,9 @@ The rules, per kind of bad value:
 * a wrong type (a string for a number, a list for an array, an int array, None, another object):
   a ``CubearmError``, or the ``TypeError``/``OverflowError`` of PyO3's argument conversion, which
   names the argument (a note "while processing 'q'"; the public API converts before it calls);
+  where the native function itself takes any array-like (``ARRAY_LIKE``: kinematics and
+  dynamics, which the facade calls directly), a list, an int or a float32 array gives the result
+  of the float64 array;
 * a huge finite value (1e300, 10**30): any of those, or a result; within the time of the call.
 """
 
@@ -197,8 +200,8 @@ def bad_values(v: Any) -> list[tuple[str, Any]]:
     if isinstance(v, np.ndarray):
         shapes = [v.shape[:-1] + (v.shape[-1] + 1,), (0,), v.shape + (1,)]
         return common + [("nonfinite", np.full(v.shape, nan)), ("nonfinite", np.full(v.shape, inf)),
-                         ("huge", np.full(v.shape, 1e300)), ("type", v.tolist()), ("type", v.astype(np.int64)),
-                         ("type", v.astype(np.float32)), ("empty batch", np.zeros((0,) + v.shape[-2 if v.ndim > 1 and v.shape[-1] == 4 else -1:]))] + [
+                         ("huge", np.full(v.shape, 1e300)), ("array-like", v.tolist()),
+                         ("array-like", v.astype(np.int64)), ("array-like", v.astype(np.float32)), ("empty batch", np.zeros((0,) + v.shape[-2 if v.ndim > 1 and v.shape[-1] == 4 else -1:]))] + [
                          ("shape", np.zeros(s)) for s in shapes]
     if isinstance(v, (list, tuple)) and v and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v):
         t = type(v)
@@ -239,7 +242,14 @@ ALLOWED = {
     "type": {"cubearm", "extract"},
     "none": {"ok", "cubearm", "extract"},  # PyO3 takes None only for an optional argument
     "huge": {"ok", "cubearm", "extract"},
+    "array-like": {"cubearm", "extract"},  # "ok" only for the arguments in ARRAY_LIKE
 }
+#: (case, argument) that take any array-like (a list, an int or float32 array): converted with
+#: numpy.asarray(x, float64) in Rust, so the facade calls the native function directly. The
+#: result must then be the result for the float64 array.
+ARRAY_LIKE = {(f, i) for f in ("fk", "link_poses", "jacobian", "gravity", "mass_matrix") for i in (1,)} | {
+    (f, i) for f in ("rnea", "forward_dynamics") for i in (1, 2, 3)} | {
+    (f, i) for f in ("coriolis", "nonlinear_effects") for i in (1, 2)}
 #: (case, argument) whose array may have any number of columns: a spline of any joint count.
 ANY_WIDTH = {("Spline", 0), ("Trajectory.paper", 0)}  # a trajectory of any joint count
 
@@ -256,7 +266,13 @@ def test_bad_input_gives_a_clean_error(name: str) -> None:
             a[i] = x
             got, err = classify(make(), a)
             wider = kind == "shape" and (name, i) in ANY_WIDTH and x.shape[:-1] == v.shape[:-1]
-            if got not in ALLOWED[kind] and not (wider and got == "ok"):
+            if kind == "array-like" and (name, i) in ARRAY_LIKE:
+                a[i] = np.asarray(x, dtype=np.float64)
+                want = make()(*a)
+                a[i] = x
+                if got != "ok" or not np.array_equal(make()(*a), want):
+                    bad.append(f"argument {i} {kind} {x!r:.60}: {got} {err!r:.200}, not the float64 result")
+            elif got not in ALLOWED[kind] and not (wider and got == "ok"):
                 bad.append(f"argument {i} {kind} {x!r:.60}: {got} {err!r:.200}")
     # too few arguments: PyO3's own TypeError
     if args:

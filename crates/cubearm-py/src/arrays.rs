@@ -1,8 +1,9 @@
 //! Shape and finiteness checks, and conversions between NumPy arrays and the core's arrays.
 
 use crate::errors::input;
+use cubearm::MAX_DOF;
 use numpy::ndarray::{Array, ArrayD, IxDyn};
-use numpy::{IntoPyArray, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn};
+use numpy::{IntoPyArray, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
@@ -16,34 +17,28 @@ static ASARRAY: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
 /// argument: `q: expected numbers, got str (could not convert ...)`.
 ///
 /// (This replaced `np.require(np.asarray(x, float64), requirements="C")` in the Python
-/// facade: 0.68 us per argument, twice the 6-joint FK kernel; the fast path here costs about
-/// 40 ns.)
-pub fn f64_array<'py>(
+/// facade: 0.68 us per argument, twice the 6-joint FK kernel.)
+pub fn f64_array<'a, 'py>(
     py: Python<'py>,
     name: &str,
-    x: &Bound<'py, PyAny>,
-) -> PyResult<PyReadonlyArrayDyn<'py, f64>> {
-    let converted;
-    let a = match x.cast::<PyArrayDyn<f64>>() {
-        Ok(a) => a,
-        Err(_) => {
-            let asarray = ASARRAY.import(py, "numpy", "asarray")?;
-            converted = match asarray.call1((x, "float64")) {
-                Ok(a) => a.cast_into::<PyArrayDyn<f64>>()?,
-                Err(e) if e.is_instance_of::<PyTypeError>(py) || e.is_instance_of::<PyValueError>(py) => {
-                    let kind = x.get_type().name()?;
-                    return Err(input(
-                        py,
-                        format!("{name}: expected numbers, got {kind} ({})", e.value(py)),
-                    ));
-                }
-                Err(e) => return Err(e),
-            };
-            &converted
+    x: &'a Bound<'py, PyAny>,
+) -> PyResult<std::borrow::Cow<'a, Bound<'py, PyArrayDyn<f64>>>> {
+    use std::borrow::Cow;
+    if let Ok(a) = x.cast::<PyArrayDyn<f64>>() {
+        return Ok(Cow::Borrowed(a));
+    }
+    let asarray = ASARRAY.import(py, "numpy", "asarray")?;
+    match asarray.call1((x, "float64")) {
+        Ok(a) => Ok(Cow::Owned(a.cast_into::<PyArrayDyn<f64>>()?)),
+        Err(e) if e.is_instance_of::<PyTypeError>(py) || e.is_instance_of::<PyValueError>(py) => {
+            let kind = x.get_type().name()?;
+            Err(input(
+                py,
+                format!("{name}: expected numbers, got {kind} ({})", e.value(py)),
+            ))
         }
-    };
-    a.try_readonly()
-        .map_err(|e| input(py, format!("{name}: cannot read the array: {e}")))
+        Err(e) => Err(e),
+    }
 }
 
 fn shape_str(s: &[usize]) -> String {
@@ -66,6 +61,47 @@ fn contiguous<'a>(a: &'a PyReadonlyArrayDyn<'_, f64>) -> std::borrow::Cow<'a, [f
     match a.as_slice() {
         Ok(s) => std::borrow::Cow::Borrowed(s),
         Err(_) => std::borrow::Cow::Owned(a.as_array().iter().copied().collect()),
+    }
+}
+
+/// Whether shape `s` is `(n, dof)` (true) or `(dof,)` (false); else the error naming the
+/// argument and both shapes: `q: expected shape (7,) or (n, 7), got (6,)`.
+fn batch_shape(py: Python<'_>, name: &str, s: &[usize], dof: usize) -> PyResult<bool> {
+    match s {
+        [n] if *n == dof => Ok(false),
+        [_, n] if *n == dof => Ok(true),
+        _ => Err(input(
+            py,
+            format!(
+                "{name}: expected shape ({dof},) or (n, {dof}), got {}",
+                shape_str(s)
+            ),
+        )),
+    }
+}
+
+/// The error for the first non-finite value of `flat`, if any: `q[2, 4] must be finite, got -inf`.
+fn check_finite(
+    py: Python<'_>,
+    name: &str,
+    flat: &[f64],
+    dof: usize,
+    batched: bool,
+) -> PyResult<()> {
+    match flat.iter().position(|x| !x.is_finite()) {
+        None => Ok(()),
+        Some(i) => {
+            let (row, col) = (i / dof, i % dof);
+            let at = if batched {
+                format!("[{row}, {col}]")
+            } else {
+                format!("[{col}]")
+            };
+            Err(input(
+                py,
+                format!("{name}{at} must be finite, got {}", flat[i]),
+            ))
+        }
     }
 }
 
@@ -110,35 +146,95 @@ pub fn joint_slice<'a>(
     a: &'a PyReadonlyArrayDyn<'_, f64>,
     dof: usize,
 ) -> PyResult<JointRows<'a>> {
-    let v = a.as_array();
-    let s = v.shape();
-    let batched = match s {
-        [n] if *n == dof => false,
-        [_, n] if *n == dof => true,
-        _ => {
-            return Err(input(
-                py,
-                format!(
-                    "{name}: expected shape ({dof},) or (n, {dof}), got {}",
-                    shape_str(s)
-                ),
-            ))
-        }
-    };
+    let batched = batch_shape(py, name, a.shape(), dof)?;
     let flat = contiguous(a);
-    if let Some(i) = flat.iter().position(|x| !x.is_finite()) {
-        let (row, col) = (i / dof, i % dof);
-        let at = if batched {
-            format!("[{row}, {col}]")
-        } else {
-            format!("[{col}]")
-        };
-        return Err(input(
-            py,
-            format!("{name}{at} must be finite, got {}", flat[i]),
-        ));
-    }
+    check_finite(py, name, &flat, dof, batched)?;
     Ok(JointRows { flat, dof, batched })
+}
+
+/// A joint argument read from Python (any array-like of shape `(dof,)` or `(n, dof)`, checked
+/// finite): one configuration copied onto the stack, a batch borrowed from NumPy.
+pub struct JointArg<'py> {
+    values: Values<'py>,
+    dof: usize,
+    batched: bool,
+}
+
+enum Values<'py> {
+    /// One configuration, copied.
+    One([f64; MAX_DOF]),
+    /// A batch: the C-contiguous NumPy buffer itself, borrowed through rust-numpy.
+    Batch(PyReadonlyArrayDyn<'py, f64>),
+    /// A copy of a strided array, row-major.
+    Copy(Vec<f64>),
+}
+
+impl JointArg<'_> {
+    /// The values as rows of the robot's dof (checked).
+    pub fn rows(&self) -> JointRows<'_> {
+        let flat = match &self.values {
+            Values::One(v) => std::borrow::Cow::Borrowed(&v[..self.dof]),
+            Values::Batch(a) => contiguous(a),
+            Values::Copy(v) => std::borrow::Cow::Borrowed(v.as_slice()),
+        };
+        JointRows {
+            flat,
+            dof: self.dof,
+            batched: self.batched,
+        }
+    }
+}
+
+/// Reads joint argument `name` of the robot's dof from any array-like: checks its shape
+/// (`q: expected shape (7,) or (n, 7), got (6,)`) and finiteness (`q[2] must be finite, got
+/// NaN`).
+///
+/// One configuration is copied out of its C-contiguous float64 array at once under the GIL
+/// (what rust-numpy's safe `to_vec` does) instead of being borrowed through rust-numpy's
+/// borrow registry: a borrow cost 80 ns per argument, more than half the 6-joint FK kernel
+/// (measured with CPU time, 140 -> 58 ns per argument). Batches are borrowed (the GIL is
+/// released while they are read).
+pub fn joint_arg<'py>(
+    py: Python<'py>,
+    name: &str,
+    x: &Bound<'py, PyAny>,
+    dof: usize,
+) -> PyResult<JointArg<'py>> {
+    let a = f64_array(py, name, x)?;
+    let batched = batch_shape(py, name, a.shape(), dof)?;
+    if !batched && a.is_c_contiguous() {
+        let mut v = [0.0; MAX_DOF];
+        // SAFETY: the GIL is held from here to the end of the copy and no Python code runs in
+        // between, so nothing writes the buffer while it is read; the slice does not outlive
+        // the copy (as in rust-numpy's safe `PyArray::to_vec`).
+        let src = unsafe { a.as_slice() }.map_err(|e| input(py, format!("{name}: {e}")))?;
+        v[..dof].copy_from_slice(src);
+        check_finite(py, name, &v[..dof], dof, false)?;
+        return Ok(JointArg {
+            values: Values::One(v),
+            dof,
+            batched,
+        });
+    }
+    let r = a
+        .try_readonly()
+        .map_err(|e| input(py, format!("{name}: cannot read the array: {e}")))?;
+    let values = match contiguous(&r) {
+        std::borrow::Cow::Borrowed(flat) => {
+            check_finite(py, name, flat, dof, batched)?;
+            None
+        }
+        std::borrow::Cow::Owned(v) => {
+            check_finite(py, name, &v, dof, batched)?;
+            Some(v)
+        }
+    }
+    .map_or(Values::Batch(r), Values::Copy);
+    Ok(JointArg {
+        values,
+        dof,
+        batched,
+    })
 }
 
 /// A `(dof,)` vector (a list or array from Python), checked for its length and finiteness.

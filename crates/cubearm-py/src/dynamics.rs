@@ -1,12 +1,12 @@
 //! Inverse dynamics, mass matrix and forward dynamics, single or batch, for any number of joints.
 
 use crate::arrays::{
-    f64_array, fill_blocks, fill_rows, joint_slice, map_rows, output, same_rows, JointRows,
+    fill_blocks, fill_rows, joint_arg, map_rows, output, same_rows, JointArg, JointRows,
 };
 use crate::errors::{guard, to_py};
 use crate::model::PyRobot;
 use cubearm::dynamics as dy;
-use numpy::{PyArrayDyn, PyReadonlyArrayDyn};
+use numpy::PyArrayDyn;
 use pyo3::prelude::*;
 
 /// Rows per call of the core's batch RNEA: a multiple of its four lanes, long enough to make
@@ -15,20 +15,21 @@ const RNEA_BLOCK: usize = 64;
 
 /// Reads named joint arguments of the robot's dof and equal shape (fixed-size arrays: no
 /// allocation on the single-call path).
-fn read<'a, 'py, const K: usize>(
+fn read<'py, const K: usize>(
     py: Python<'py>,
     dof: usize,
-    named: [(&str, &'a PyReadonlyArrayDyn<'py, f64>); K],
-) -> PyResult<[JointRows<'a>; K]> {
-    let mut rows: [Option<JointRows<'a>>; K] = std::array::from_fn(|_| None);
-    for (slot, (name, a)) in rows.iter_mut().zip(named) {
-        *slot = Some(joint_slice(py, name, a, dof)?);
+    named: [(&str, &Bound<'py, PyAny>); K],
+) -> PyResult<[JointArg<'py>; K]> {
+    let mut args: [Option<JointArg<'py>>; K] = std::array::from_fn(|_| None);
+    for (slot, (name, x)) in args.iter_mut().zip(named) {
+        *slot = Some(joint_arg(py, name, x, dof)?);
     }
-    let rows = rows.map(|r| r.expect("every row was read"));
-    let names = named.map(|(n, _)| n);
-    let refs: [&JointRows<'a>; K] = std::array::from_fn(|k| &rows[k]);
-    same_rows(py, &names, &refs)?;
-    Ok(rows)
+    let args = args.map(|a| a.expect("every argument was read"));
+    let rows: [JointRows<'_>; K] = std::array::from_fn(|k| args[k].rows());
+    let refs: [&JointRows<'_>; K] = std::array::from_fn(|k| &rows[k]);
+    same_rows(py, &named.map(|(n, _)| n), &refs)?;
+    drop(rows);
+    Ok(args)
 }
 
 /// Joint torques (N m; N for prismatic joints) for q, qd, qdd; gravity and friction included.
@@ -45,10 +46,8 @@ fn rnea<'py>(
         // per vector pass): no copy into rows, no call per state
         let r = &robot.inner;
         let n = r.dof();
-        let q = f64_array(py, "q", q)?;
-        let qd = f64_array(py, "qd", qd)?;
-        let qdd = f64_array(py, "qdd", qdd)?;
-        let a = read(py, n, [("q", &q), ("qd", &qd), ("qdd", &qdd)])?;
+        let args = read(py, n, [("q", q), ("qd", qd), ("qdd", qdd)])?;
+        let a = args.each_ref().map(|x| x.rows());
         let (q, qd, qdd) = (&a[0].flat, &a[1].flat, &a[2].flat);
         Ok(fill_blocks(
             py,
@@ -73,8 +72,8 @@ fn gravity<'py>(
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     guard(py, || {
         let r = &robot.inner;
-        let q = f64_array(py, "q", q)?;
-        let a = read(py, r.dof(), [("q", &q)])?;
+        let args = read(py, r.dof(), [("q", q)])?;
+        let a = args.each_ref().map(|x| x.rows());
         Ok(fill_rows(
             py,
             a[0].len(),
@@ -95,9 +94,8 @@ fn coriolis<'py>(
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     guard(py, || {
         let r = &robot.inner;
-        let q = f64_array(py, "q", q)?;
-        let qd = f64_array(py, "qd", qd)?;
-        let a = read(py, r.dof(), [("q", &q), ("qd", &qd)])?;
+        let args = read(py, r.dof(), [("q", q), ("qd", qd)])?;
+        let a = args.each_ref().map(|x| x.rows());
         Ok(fill_rows(
             py,
             a[0].len(),
@@ -118,9 +116,8 @@ fn nonlinear_effects<'py>(
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     guard(py, || {
         let r = &robot.inner;
-        let q = f64_array(py, "q", q)?;
-        let qd = f64_array(py, "qd", qd)?;
-        let a = read(py, r.dof(), [("q", &q), ("qd", &qd)])?;
+        let args = read(py, r.dof(), [("q", q), ("qd", qd)])?;
+        let a = args.each_ref().map(|x| x.rows());
         Ok(fill_rows(
             py,
             a[0].len(),
@@ -141,8 +138,8 @@ fn mass_matrix<'py>(
     guard(py, || {
         let r = &robot.inner;
         let n = r.dof();
-        let q = f64_array(py, "q", q)?;
-        let a = read(py, n, [("q", &q)])?;
+        let args = read(py, n, [("q", q)])?;
+        let a = args.each_ref().map(|x| x.rows());
         Ok(fill_rows(
             py,
             a[0].len(),
@@ -165,10 +162,8 @@ fn forward_dynamics<'py>(
     guard(py, || {
         let r = &robot.inner;
         let n = r.dof();
-        let q = f64_array(py, "q", q)?;
-        let qd = f64_array(py, "qd", qd)?;
-        let tau = f64_array(py, "tau", tau)?;
-        let a = read(py, n, [("q", &q), ("qd", &qd), ("tau", &tau)])?;
+        let args = read(py, n, [("q", q), ("qd", qd), ("tau", tau)])?;
+        let a = args.each_ref().map(|x| x.rows());
         let out: cubearm::Result<Vec<cubearm::JointVec>> = py.detach(|| {
             map_rows(a[0].len(), |i| {
                 dy::forward_dynamics(r, a[0].row(i), a[1].row(i), a[2].row(i))

@@ -1,6 +1,6 @@
 //! Forward kinematics and the Jacobian, single or batch, for any number of joints.
 
-use crate::arrays::{f64_array, fill_rows, joint_slice, write_matrix};
+use crate::arrays::{fill_rows, joint_arg, write_matrix};
 use crate::errors::guard;
 use crate::model::PyRobot;
 use cubearm::kinematics;
@@ -17,8 +17,8 @@ fn fk<'py>(
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     guard(py, || {
         let r = &robot.inner;
-        let q = f64_array(py, "q", q)?;
-        let rows = joint_slice(py, "q", &q, r.dof())?;
+        let q = joint_arg(py, "q", q, r.dof())?;
+        let rows = q.rows();
         Ok(fill_rows(
             py,
             rows.len(),
@@ -39,8 +39,8 @@ fn link_poses<'py>(
     guard(py, || {
         let r = &robot.inner;
         let n = r.dof();
-        let q = f64_array(py, "q", q)?;
-        let rows = joint_slice(py, "q", &q, n)?;
+        let q = joint_arg(py, "q", q, n)?;
+        let rows = q.rows();
         Ok(fill_rows(
             py,
             rows.len(),
@@ -68,8 +68,8 @@ fn jacobian<'py>(
     guard(py, || {
         let r = &robot.inner;
         let n = r.dof();
-        let q = f64_array(py, "q", q)?;
-        let rows = joint_slice(py, "q", &q, n)?;
+        let q = joint_arg(py, "q", q, n)?;
+        let rows = q.rows();
         Ok(fill_rows(
             py,
             rows.len(),
