@@ -6,7 +6,19 @@ Not a test. Prints per-call times (median over repeats, time.perf_counter) and r
       tests/test_robot_ik.py), single calls and one batch call; and cubearm's powercube6 batch;
   (b) FK: rtb ``fkine`` against cubearm single and batch;
   (c) RNEA and CRBA: a Python loop over Pinocchio's ``rnea`` / ``crba`` on cubearm's exported
-      URDF against cubearm's batch call and single calls.
+      URDF against cubearm's batch call and single calls;
+  (d) single calls, one configuration per call from Python, cubearm against the peer's Python
+      call of the same algorithm on the same arm (powercube6; Pinocchio on the exported URDF,
+      ``pin.buildModelFromXML(r.to_urdf())``): fk (forwardKinematics + the tool pose read back),
+      jacobian (computeFrameJacobian of the tool frame, LOCAL_WORLD_ALIGNED), rnea, mass_matrix
+      (crba), gravity (computeGeneralizedGravity), collides (pin.computeCollisions over coal
+      boxes and the same box pairs), and ik / ik_nearest against roboticstoolbox's ikine_a on its
+      PUMA (all 8 configurations / one). Times are the calling thread's CPU time
+      (time.thread_time_ns, median of repeats), which load on a shared machine inflates less
+      than wall time; every peer answer is checked against cubearm's first.
+
+``--quick`` (CI) runs few repeats and reports the targets without failing on them (ratios of a
+busy CI machine say little).
 
 The OPENBLAS_* / OMP_* / MKL_* environment variables are not changed by this script (their values
 at start are printed); every timed call here is single-threaded Python or Rust.
@@ -14,6 +26,7 @@ at start are printed); every timed call here is single-threaded Python or Rust.
 
 from __future__ import annotations
 
+import argparse
 import os
 import platform
 import statistics
@@ -29,6 +42,8 @@ print("      " + ", ".join(f"{k}={os.environ.get(k, '(unset)')}" for k in ENV_VA
 
 import pinocchio as pin  # noqa: E402
 import roboticstoolbox as rtb  # noqa: E402
+
+import coal  # noqa: E402  (hpp-fcl's successor, Pinocchio's collision library)
 
 import cubearm  # noqa: E402
 
@@ -56,6 +71,19 @@ def per_item(fn, items: int, repeats: int = REPEATS) -> float:
     return statistics.median(times) / items
 
 
+def per_call(fn, calls: int, repeats: int = REPEATS) -> float:
+    """Median over ``repeats`` loops of ``calls`` calls of fn(), seconds of this thread's CPU
+    time per call."""
+    fn()
+    times = []
+    for _ in range(repeats):
+        t0 = time.thread_time_ns()
+        for _ in range(calls):
+            fn()
+        times.append(time.thread_time_ns() - t0)
+    return statistics.median(times) / calls * 1e-9
+
+
 def fmt(t: float) -> str:
     if t >= 1e-3:
         return f"{t * 1e3:8.3f} ms"
@@ -71,7 +99,74 @@ def row(what: str, peer_name: str, peer: float, single: float | None, batch: flo
     rows.append((what, peer_name, peer, single, batch))
 
 
+def pin_geometry(r: cubearm.Robot, m: "pin.Model") -> tuple["pin.GeometryModel", "pin.GeometryData"]:
+    """The robot's collision boxes as coal boxes on Pinocchio's joints, with exactly the pairs
+    cubearm's default collision model tests."""
+    gm = pin.GeometryModel()
+    d = r.to_dict()
+    ids = {}
+    bodies = [("base", 0, d["base_boxes"])] + [(f"link{k + 1}", k + 1, j["boxes"]) for k, j in enumerate(d["joints"])]
+    for body, joint, boxes in bodies:
+        for i, b in enumerate(boxes):
+            place = pin.SE3(np.array(b["rotation"]), np.array(b["center"]))
+            g = pin.GeometryObject(f"{body}_{i}", joint, place, coal.Box(*b["size"]))
+            ids[(body, i)] = gm.addGeometryObject(g)
+    for a_body, a_i, b_body, b_i in r.collision_model()._m.pairs():
+        gm.addCollisionPair(pin.CollisionPair(ids[(a_body, a_i)], ids[(b_body, b_i)]))
+    return gm, pin.GeometryData(gm)
+
+
+def single_calls(rng: np.random.Generator, calls: int) -> list[tuple[str, str, float, float]]:
+    """(d): (operation, peer, peer s/call, cubearm s/call) on powercube6."""
+    r = cubearm.Robot.powercube6()
+    m = pin.buildModelFromXML(r.to_urdf())
+    m.gravity.linear = r.gravity_vector
+    d = m.createData()
+    nj, tool = m.njoints - 1, m.getFrameId("tool")
+    gm, gd = pin_geometry(r, m)
+    q = rng.uniform(r.q_min, r.q_max, 6)
+    qd = rng.uniform(-1, 1, 6) * r.actuator("max_velocity")
+    qdd = rng.uniform(-1, 1, 6) * r.actuator("max_acceleration")
+
+    def pin_fk():
+        pin.forwardKinematics(m, d, q)
+        return d.oMi[nj].homogeneous  # the tool frame is the flange on powercube6 (checked below)
+
+    def pin_jac():
+        return pin.computeFrameJacobian(m, d, q, tool, pin.LOCAL_WORLD_ALIGNED)
+
+    # the same answers first (the dense CRBA: Pinocchio fills the upper triangle)
+    assert np.abs(pin_fk() - r.fk(q)).max() < 1e-12
+    assert np.abs(pin_jac() - r.jacobian(q)).max() < 1e-12
+    assert np.abs(pin.rnea(m, d, q, qd, qdd) - r.rnea(q, qd, qdd)).max() < 1e-9
+    assert np.abs(np.triu(pin.crba(m, d, q)) - np.triu(r.mass_matrix(q))).max() < 1e-12
+    assert np.abs(pin.computeGeneralizedGravity(m, d, q) - r.gravity(q)).max() < 1e-9
+    qs = rng.uniform(r.q_min, r.q_max, (300, 6))
+    agree = sum(bool(pin.computeCollisions(m, d, gm, gd, x, False)) == r.collides(x) for x in qs)
+    assert agree >= 297, f"collision answers differ on {300 - agree} of 300 configurations"
+    q_col = next(x for x in qs if r.collides(x))  # a colliding one: no early exit in either
+    cases = [
+        ("fk", "pin FK + oMi read", pin_fk, lambda: r.fk(q)),
+        ("jacobian", "pin frame Jacobian", pin_jac, lambda: r.jacobian(q)),
+        ("rnea", "pin.rnea", lambda: pin.rnea(m, d, q, qd, qdd), lambda: r.rnea(q, qd, qdd)),
+        ("mass_matrix", "pin.crba", lambda: pin.crba(m, d, q), lambda: r.mass_matrix(q)),
+        ("gravity", "pin gen. gravity", lambda: pin.computeGeneralizedGravity(m, d, q), lambda: r.gravity(q)),
+        ("collides (free)", "pin+coal collide", lambda: pin.computeCollisions(m, d, gm, gd, q, False),
+         lambda: r.collides(q)),
+        ("collides (hit)", "pin+coal collide", lambda: pin.computeCollisions(m, d, gm, gd, q_col, False),
+         lambda: r.collides(q_col)),
+    ]
+    out = [(what, peer, per_call(fp, calls), per_call(fc, calls)) for what, peer, fp, fc in cases]
+    return out
+
+
 def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="few items and repeats, targets not enforced (CI)")
+    args = ap.parse_args()
+    global N_BATCH, N_PEER, REPEATS
+    if args.quick:
+        N_BATCH, N_PEER, REPEATS = 1_000, 20, 3
     print(
         f"python {platform.python_version()}, numpy {np.__version__}, cubearm {cubearm.__version__}, "
         f"pinocchio {pin.__version__}, roboticstoolbox {rtb.__version__}; "
@@ -107,6 +202,16 @@ def main() -> int:
 
     t_ik_single = per_item(ca_single, N_PEER * 10)
     t_ik_batch = per_item(lambda: puma.ik_batch(T), N_BATCH)  # the flat batch form
+    # (d) for IK: one pose per call, CPU time of this thread, on rtb's PUMA; rtb per pose
+    q_ik = qs[0]
+    assert any(np.abs(s - q_ik).max() < 1e-9 for s in puma.ik(T[0])), "IK misses the configuration"
+    calls = 20 * N_PEER
+    singles = [
+        ("ik all solutions, PUMA", "rtb ikine_a x8", per_call(lambda: [p.ikine_a(T[0], c) for c in CONFIGS], N_PEER),
+         per_call(lambda: puma.ik(T[0]), calls)),
+        ("ik_nearest, PUMA", "rtb ikine_a x1", per_call(lambda: p.ikine_a(T[0], "lun"), N_PEER),
+         per_call(lambda: puma.ik_nearest(T[0], q_ik), calls)),
+    ]
     n_sols = len(puma.ik_batch(T)[0])
     row("IK all solutions, PUMA (rtb: 8 configs)", "rtb ikine_a x8", t_rtb_all, t_ik_single, t_ik_batch)
     row("IK, PUMA (rtb: one config)", "rtb ikine_a x1", t_rtb_one, t_ik_single, t_ik_batch)
@@ -191,6 +296,14 @@ def main() -> int:
         f"{n_sols / N_BATCH:.2f} per pose; 'x' = peer time / cubearm time)"
     )
 
+    # -- (d) single calls ------------------------------------------------------------------------
+    singles = single_calls(rng, 20 * N_PEER) + singles
+    head = f"{'single call (one configuration)':34} {'peer':20} {'peer/call':>11} {'cubearm/call':>13} {'x':>7}"
+    print(f"\n(d) single calls from Python, powercube6 (IK: rtb's PUMA); this thread's CPU time\n{head}")
+    print("-" * len(head))
+    for what, peer_name, tp, tc in singles:
+        print(f"{what:34} {peer_name:20} {fmt(tp):>11} {fmt(tc):>13} {tp / tc:6.2f}x")
+
     # -- targets ---------------------------------------------------------------------------------
     print("\nproject targets:")
     ok = True
@@ -213,6 +326,13 @@ def main() -> int:
         met = ratio >= target
         ok &= met
         print(f"  {what:72} {ratio:9.1f}x  (target >= {target:.0f}x)  {'MET' if met else 'NOT MET'}")
+    for what, peer_name, tp, tc in singles:
+        met = tc <= tp
+        ok &= met
+        print(f"  {'single ' + what + ' <= ' + peer_name:72} {tp / tc:9.2f}x  (target >= 1x)   {'MET' if met else 'NOT MET'}")
+    if args.quick:
+        print("(--quick: targets reported, not enforced)")
+        return 0
     return 0 if ok else 1
 
 

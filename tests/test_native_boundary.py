@@ -12,8 +12,8 @@ The rules, per kind of bad value:
 * a wrong type (a string for a number, a list for an array, an int array, None, another object):
   a ``CubearmError``, or the ``TypeError``/``OverflowError`` of PyO3's argument conversion, which
   names the argument (a note "while processing 'q'"; the public API converts before it calls);
-  where the native function itself takes any array-like (``ARRAY_LIKE``: kinematics and
-  dynamics, which the facade calls directly), a list, an int or a float32 array gives the result
+  where the native function itself takes any array-like (``ARRAY_LIKE``: kinematics, dynamics
+  and the collision check, which the facade calls directly), a list, an int or a float32 array gives the result
   of the float64 array;
 * a huge finite value (1e300, 10**30): any of those, or a result; within the time of the call.
 """
@@ -245,11 +245,12 @@ ALLOWED = {
     "array-like": {"cubearm", "extract"},  # "ok" only for the arguments in ARRAY_LIKE
 }
 #: (case, argument) that take any array-like (a list, an int or float32 array): converted with
-#: numpy.asarray(x, float64) in Rust, so the facade calls the native function directly. The
+#: numpy.asarray(x, float64) in Rust, so the facade calls the native function directly
+#: (kinematics, dynamics, the collision check). The
 #: result must then be the result for the float64 array.
 ARRAY_LIKE = {(f, i) for f in ("fk", "link_poses", "jacobian", "gravity", "mass_matrix") for i in (1,)} | {
     (f, i) for f in ("rnea", "forward_dynamics") for i in (1, 2, 3)} | {
-    (f, i) for f in ("coriolis", "nonlinear_effects") for i in (1, 2)}
+    (f, i) for f in ("coriolis", "nonlinear_effects") for i in (1, 2)} | {("CollisionModel.check", 0)}
 #: (case, argument) whose array may have any number of columns: a spline of any joint count.
 ANY_WIDTH = {("Spline", 0), ("Trajectory.paper", 0)}  # a trajectory of any joint count
 

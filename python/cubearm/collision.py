@@ -396,8 +396,11 @@ class CollisionModel:
     def collides(self, q: ArrayLike, env: EnvLike = None, margin: float = 0.0) -> bool | NDArray[np.bool_]:
         """Whether the arm at ``q`` (rad, (dof,) or (n, dof)) comes closer than ``margin`` (m)
         to itself or to an environment box: a bool, or an (n,) bool array for a batch."""
-        r = self._m.check(_q(q), _env_arrays(env), _margin(margin))
-        return bool(r) if isinstance(r, bool) else np.asarray(r, dtype=bool)
+        # the common case inline (no env, a float margin in range; NaN fails the comparison):
+        # the helpers' calls were 2 us of a 0.5 us check; q is read by the native check itself
+        m = margin if type(margin) is float and 0.0 <= margin <= 1.0 else _margin(margin)
+        r = self._m.check(q, None if env is None else _env_arrays(env), m)
+        return r if r is True or r is False else np.asarray(r, dtype=bool)
 
     def collisions(self, q: ArrayLike, env: EnvLike = None, margin: float = 0.0) -> list[Contact] | list[list[Contact]]:
         """Every colliding pair at ``q``: a list of :class:`Contact` (robot pairs first, then

@@ -398,7 +398,8 @@ class Robot:
         """Whether the arm at ``q`` (rad, (dof,) or (n, dof)) comes closer than ``margin`` (m) to
         itself or to the environment boxes ``env`` (:class:`cubearm.Box` or a list of them, world
         frame): a bool, or an (n,) bool array for a batch (computed in Rust, on all cores)."""
-        return self.collision_model().collides(q, env, margin)
+        m = self.__dict__.get("_collision_model")  # the cached default model (default_model)
+        return (self.collision_model() if m is None else m).collides(q, env, margin)
 
     def collisions(self, q: ArrayLike, env: "EnvLike" = None, margin: float = 0.0) -> "list[Contact] | list[list[Contact]]":
         """Which boxes collide at ``q``: a list of :class:`cubearm.collision.Contact`

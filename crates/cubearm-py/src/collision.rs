@@ -293,15 +293,21 @@ impl PyCollisionModel {
     fn check<'py>(
         &self,
         py: Python<'py>,
-        q: PyReadonlyArrayDyn<'py, f64>,
+        q: &Bound<'py, PyAny>,
         env: Option<EnvArrays<'py>>,
         margin: f64,
     ) -> PyResult<Bound<'py, PyAny>> {
         guard(py, || {
             let m = &self.inner;
-            let rows = joint_slice(py, "q", &q, m.model().dof())?;
+            let q = crate::arrays::joint_arg(py, "q", q, m.model().dof())?;
+            let rows = q.rows();
             let env = read_env(py, env)?;
             let margin = check_margin(py, margin)?;
+            if !rows.batched {
+                // one configuration keeps the GIL (fast path of single calls)
+                let hit = m.check(&mut m.data(), rows.row(0), &env, margin);
+                return Ok(PyBool::new(py, hit).to_owned().into_any());
+            }
             let out: Vec<bool> = py.detach(|| {
                 map_with_data(m, rows.len(), |d, i| m.check(d, rows.row(i), &env, margin))
             });
