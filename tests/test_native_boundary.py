@@ -12,8 +12,8 @@ The rules, per kind of bad value:
 * a wrong type (a string for a number, a list for an array, an int array, None, another object):
   a ``CubearmError``, or the ``TypeError``/``OverflowError`` of PyO3's argument conversion, which
   names the argument (a note "while processing 'q'"; the public API converts before it calls);
-  where the native function itself takes any array-like (``ARRAY_LIKE``: kinematics, dynamics
-  and the collision check, which the facade calls directly), a list, an int or a float32 array gives the result
+  where the native function itself takes any array-like (``ARRAY_LIKE``: kinematics, IK,
+  dynamics and the collision check, which the facade calls directly), a list, an int or a float32 array gives the result
   of the float64 array;
 * a huge finite value (1e300, 10**30): any of those, or a result; within the time of the call.
 """
@@ -234,6 +234,23 @@ def classify(f: Callable[..., Any], args: list[Any]) -> tuple[str, BaseException
     return "ok", None
 
 
+def outcome(f: Callable[..., Any], args: list[Any]) -> Any:
+    """The result of f(*args), or the class and message of the CubearmError it raises."""
+    try:
+        return f(*args)
+    except CubearmError as e:
+        return type(e), str(e)
+
+
+def same(a: Any, b: Any) -> bool:
+    """Equal values, arrays compared element by element (nested in lists and tuples)."""
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        return isinstance(a, np.ndarray) and isinstance(b, np.ndarray) and np.array_equal(a, b)
+    if isinstance(a, (list, tuple)) and isinstance(b, (list, tuple)):
+        return type(a) is type(b) and len(a) == len(b) and all(same(x, y) for x, y in zip(a, b))
+    return bool(a == b)
+
+
 ALLOWED = {
     "nonfinite": {"cubearm"},
     "shape": {"cubearm", "extract"},
@@ -246,11 +263,12 @@ ALLOWED = {
 }
 #: (case, argument) that take any array-like (a list, an int or float32 array): converted with
 #: numpy.asarray(x, float64) in Rust, so the facade calls the native function directly
-#: (kinematics, dynamics, the collision check). The
+#: (kinematics, IK, dynamics, the collision check). The
 #: result must then be the result for the float64 array.
 ARRAY_LIKE = {(f, i) for f in ("fk", "link_poses", "jacobian", "gravity", "mass_matrix") for i in (1,)} | {
     (f, i) for f in ("rnea", "forward_dynamics") for i in (1, 2, 3)} | {
-    (f, i) for f in ("coriolis", "nonlinear_effects") for i in (1, 2)} | {("CollisionModel.check", 0)}
+    (f, i) for f in ("coriolis", "nonlinear_effects") for i in (1, 2)} | {("CollisionModel.check", 0)} | {
+    ("ik", 1), ("ik_status", 1), ("ik_nearest", 1), ("ik_nearest", 2), ("ik_batch", 2)}
 #: (case, argument) whose array may have any number of columns: a spline of any joint count.
 ANY_WIDTH = {("Spline", 0), ("Trajectory.paper", 0)}  # a trajectory of any joint count
 
@@ -269,10 +287,10 @@ def test_bad_input_gives_a_clean_error(name: str) -> None:
             wider = kind == "shape" and (name, i) in ANY_WIDTH and x.shape[:-1] == v.shape[:-1]
             if kind == "array-like" and (name, i) in ARRAY_LIKE:
                 a[i] = np.asarray(x, dtype=np.float64)
-                want = make()(*a)
+                want = outcome(make(), a)
                 a[i] = x
-                if got != "ok" or not np.array_equal(make()(*a), want):
-                    bad.append(f"argument {i} {kind} {x!r:.60}: {got} {err!r:.200}, not the float64 result")
+                if not same(outcome(make(), a), want):
+                    bad.append(f"argument {i} {kind} {x!r:.60}: {got} {err!r:.200}, not the float64 answer")
             elif got not in ALLOWED[kind] and not (wider and got == "ok"):
                 bad.append(f"argument {i} {kind} {x!r:.60}: {got} {err!r:.200}")
     # too few arguments: PyO3's own TypeError

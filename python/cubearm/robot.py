@@ -314,8 +314,7 @@ class Robot:
             unreachable pose, or an arm without an IK solver of its class, gives k = 0:
             :meth:`ik_status` says why.
         """
-        ref = None if q_ref is None else _f64("q_ref", q_ref)
-        return _native.ik(self._r, _f64("T", T), ref)
+        return _native.ik(self._r, T, q_ref)
 
     def ik_batch(self, T: ArrayLike, q_ref: ArrayLike | None = None) -> tuple[Array, NDArray[np.int64]]:
         """Every solution of a batch of poses as one array, the fast form for many poses.
@@ -335,7 +334,7 @@ class Robot:
 
     def ik_status(self, T: ArrayLike) -> IkStatus | list[IkStatus]:
         """Why a pose has (no) solutions: an :class:`IkStatus`, or a list for a batch."""
-        s = _native.ik_status(self._r, _f64("T", T))
+        s = _native.ik_status(self._r, T)
         if isinstance(s, list):
             return [IkStatus(*x) for x in s]
         return IkStatus(*s)
@@ -358,7 +357,7 @@ class Robot:
             if wa.shape != (self.dof,):
                 raise InputError(f"weights: expected shape ({self.dof},), got {wa.shape}")
             w = [float(x) for x in wa]
-        return _native.ik_nearest(self._r, _f64("T", T), _f64("q_ref", q_ref), w)
+        return _native.ik_nearest(self._r, T, q_ref, w)
 
     # -- dynamics -------------------------------------------------------------------------------
     def rnea(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> Array:

@@ -280,21 +280,7 @@ pub fn poses(
     name: &str,
     a: &PyReadonlyArrayDyn<'_, f64>,
 ) -> PyResult<(Vec<nalgebra::Matrix4<f64>>, bool)> {
-    let v = a.as_array();
-    let s = v.shape();
-    let batched = match s {
-        [4, 4] => false,
-        [_, 4, 4] => true,
-        _ => {
-            return Err(input(
-                py,
-                format!(
-                    "{name}: expected shape (4, 4) or (n, 4, 4), got {}",
-                    shape_str(s)
-                ),
-            ))
-        }
-    };
+    let batched = pose_shape(py, name, a.shape())?;
     let flat = contiguous(a);
     Ok((
         flat.chunks_exact(16)
@@ -302,6 +288,48 @@ pub fn poses(
             .collect(),
         batched,
     ))
+}
+
+/// Poses of any array-like of shape `(4, 4)` or `(n, 4, 4)` (copied out at once under the GIL,
+/// without rust-numpy's borrow registry: 80 ns per argument), and whether it was a batch.
+pub fn pose_arg(
+    py: Python<'_>,
+    name: &str,
+    x: &Bound<'_, PyAny>,
+) -> PyResult<(Vec<nalgebra::Matrix4<f64>>, bool)> {
+    let a = f64_array(py, name, x)?;
+    if a.is_c_contiguous() {
+        let batched = pose_shape(py, name, a.shape())?;
+        // SAFETY: the GIL is held from here to the end of the copy and no Python code runs in
+        // between, so nothing writes the buffer while it is read; the slice does not outlive
+        // the copy (as in rust-numpy's safe `PyArray::to_vec`).
+        let flat = unsafe { a.as_slice() }.map_err(|e| input(py, format!("{name}: {e}")))?;
+        let ms = flat
+            .chunks_exact(16)
+            .map(nalgebra::Matrix4::from_row_slice)
+            .collect();
+        return Ok((ms, batched));
+    }
+    let r = a
+        .try_readonly()
+        .map_err(|e| input(py, format!("{name}: cannot read the array: {e}")))?;
+    poses(py, name, &r)
+}
+
+/// Whether shape `s` is `(n, 4, 4)` (true) or `(4, 4)` (false); else the error naming the
+/// argument.
+fn pose_shape(py: Python<'_>, name: &str, s: &[usize]) -> PyResult<bool> {
+    match s {
+        [4, 4] => Ok(false),
+        [_, 4, 4] => Ok(true),
+        _ => Err(input(
+            py,
+            format!(
+                "{name}: expected shape (4, 4) or (n, 4, 4), got {}",
+                shape_str(s)
+            ),
+        )),
+    }
 }
 
 /// An output array of shape `(n, ...item)` or `item` when not batched, from row-major data.

@@ -1,6 +1,6 @@
 //! Inverse kinematics (dispatched on the arm's class), single or batch, tool poses in the world.
 
-use crate::arrays::{joint_slice, joint_vector, map_blocks, map_rows, output, poses};
+use crate::arrays::{joint_arg, joint_vector, map_blocks, map_rows, output, pose_arg, poses};
 use crate::errors::{guard, input, to_py};
 use crate::model::PyRobot;
 use cubearm::ik::{ik_into, ik_nearest as core_nearest, IkSolutions, IkStatus};
@@ -26,8 +26,8 @@ fn pose_error(py: Python<'_>, batched: bool, i: usize, e: &Error) -> PyErr {
     )
 }
 
-fn frames(py: Python<'_>, t: &PyReadonlyArrayDyn<'_, f64>) -> PyResult<(Vec<Frame>, bool)> {
-    let (ms, batched) = poses(py, "T", t)?;
+fn frames(py: Python<'_>, t: &Bound<'_, PyAny>) -> PyResult<(Vec<Frame>, bool)> {
+    let (ms, batched) = pose_arg(py, "T", t)?;
     let out = ms
         .iter()
         .enumerate()
@@ -39,14 +39,15 @@ fn frames(py: Python<'_>, t: &PyReadonlyArrayDyn<'_, f64>) -> PyResult<(Vec<Fram
 /// One reference row per pose, flat (`n * dof` values).
 fn reference(
     py: Python<'_>,
-    q_ref: Option<PyReadonlyArrayDyn<'_, f64>>,
+    q_ref: Option<&Bound<'_, PyAny>>,
     n: usize,
     dof: usize,
 ) -> PyResult<Vec<f64>> {
     match q_ref {
         None => Ok(vec![0.0; n * dof]),
         Some(a) => {
-            let rows = joint_slice(py, "q_ref", &a, dof)?;
+            let a = joint_arg(py, "q_ref", a, dof)?;
+            let rows = a.rows();
             if !rows.batched {
                 Ok(rows.row(0).repeat(n))
             } else if rows.len() == n {
@@ -70,14 +71,21 @@ fn reference(
 fn ik<'py>(
     py: Python<'py>,
     robot: &PyRobot,
-    t: PyReadonlyArrayDyn<'py, f64>,
-    q_ref: Option<PyReadonlyArrayDyn<'py, f64>>,
+    t: &Bound<'py, PyAny>,
+    q_ref: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     guard(py, || {
         let r = &robot.inner;
-        let (fs, batched) = frames(py, &t)?;
+        let (fs, batched) = frames(py, t)?;
         let refs = reference(py, q_ref, fs.len(), r.dof())?;
-        let sols = solve_all(py, r, &fs, &refs);
+        let sols = if batched {
+            solve_all(py, r, &fs, &refs)
+        } else {
+            // one pose keeps the GIL (fast path of single calls)
+            let mut buf = IkSolutions::with_capacity(r.dof(), 8);
+            ik_into(r, &fs[0], &refs, &mut buf);
+            vec![buf]
+        };
         let arr = |s: &IkSolutions| {
             output(
                 py,
@@ -128,7 +136,7 @@ fn ik_batch<'py>(
         let r = &robot.inner;
         let dof = r.dof();
         let (ms, batched) = poses(py, "T", &t)?;
-        let refs = reference(py, q_ref, ms.len(), dof)?;
+        let refs = reference(py, q_ref.as_ref().map(|a| a.as_any()), ms.len(), dof)?;
         // Blocks of 64 poses, each checked and solved into one buffer on all cores: no
         // allocation per pose, and the serial part is one copy per block (the per-pose Vecs,
         // the serial pose checks and flattening were a third of a 2-thread batch).
@@ -173,10 +181,10 @@ fn status_tuple(s: &IkStatus) -> (&'static str, String, usize) {
 fn ik_status<'py>(
     py: Python<'py>,
     robot: &PyRobot,
-    t: PyReadonlyArrayDyn<'py, f64>,
+    t: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyAny>> {
     guard(py, || {
-        let (fs, batched) = frames(py, &t)?;
+        let (fs, batched) = frames(py, t)?;
         let r = &robot.inner;
         let zero = vec![0.0; r.dof()];
         let st: Vec<IkStatus> = py.detach(|| {
@@ -202,8 +210,8 @@ fn ik_status<'py>(
 fn ik_nearest<'py>(
     py: Python<'py>,
     robot: &PyRobot,
-    t: PyReadonlyArrayDyn<'py, f64>,
-    q_ref: PyReadonlyArrayDyn<'py, f64>,
+    t: &Bound<'py, PyAny>,
+    q_ref: &Bound<'py, PyAny>,
     weights: Option<Vec<f64>>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     guard(py, || {
@@ -212,15 +220,17 @@ fn ik_nearest<'py>(
         if let Some(w) = &weights {
             joint_vector(py, "weights", w, dof)?;
         }
-        let (fs, batched) = frames(py, &t)?;
+        let (fs, batched) = frames(py, t)?;
         let refs = reference(py, Some(q_ref), fs.len(), dof)?;
-        let res: Result<Vec<cubearm::JointVec>, (usize, Error)> = py.detach(|| {
+        let solve = || -> Result<Vec<cubearm::JointVec>, (usize, Error)> {
             fs.iter()
                 .zip(refs.chunks_exact(dof))
                 .enumerate()
                 .map(|(i, (f, q0))| core_nearest(r, f, q0, weights.as_deref()).map_err(|e| (i, e)))
                 .collect()
-        });
+        };
+        // one pose keeps the GIL (fast path of single calls)
+        let res = if batched { py.detach(solve) } else { solve() };
         match res {
             Ok(v) => Ok(output(
                 py,
