@@ -2,7 +2,8 @@
 //!
 //! One file per core module (model, kinematics, ik, dynamics, spline, planner, trajectory, urdf); errors map to the Python
 //! `cubearm.CubearmError` hierarchy in `errors.rs`. Every entry point validates shapes and
-//! finiteness before calling the core, releases the GIL for batch work, and turns a Rust panic
+//! finiteness before calling the core, releases the GIL for batch work (one configuration keeps
+//! it: releasing and taking it back costs more than the kernel), and turns a Rust panic
 //! into `cubearm.CubearmError` instead of letting it cross into Python.
 
 mod arrays;
