@@ -54,13 +54,14 @@ fn shape_str(s: &[usize]) -> String {
     }
 }
 
-/// The array's elements in row-major order: the buffer itself when it is C-contiguous (the
-/// facade makes sure), else a copy. (Iterating a dynamic-dimension view element by element cost
+/// The array's elements in row-major order: the buffer itself when it is C-contiguous, else a
+/// copy. (Iterating a dynamic-dimension view element by element cost
 /// about 250 ns per row of six, more than the kinematics.)
 fn contiguous<'a>(a: &'a PyReadonlyArrayDyn<'_, f64>) -> std::borrow::Cow<'a, [f64]> {
+    // `as_slice` also takes a Fortran-ordered buffer (column-major): C order is checked first
     match a.as_slice() {
-        Ok(s) => std::borrow::Cow::Borrowed(s),
-        Err(_) => std::borrow::Cow::Owned(a.as_array().iter().copied().collect()),
+        Ok(s) if a.is_c_contiguous() => std::borrow::Cow::Borrowed(s),
+        _ => std::borrow::Cow::Owned(a.as_array().iter().copied().collect()),
     }
 }
 
