@@ -4,14 +4,17 @@
 //! * [`IdealPlant`]: every joint a double integrator with zero-order hold, integrated exactly;
 //! * [`PowerCubePlant`]: the arm's rigid-body dynamics driven by each module's own ramp generator
 //!   and servo, with bus timing, encoder quantisation, the modules' smallest accepted velocity and
-//!   acceleration, and the measured supply current;
+//!   acceleration, and the measured supply current; a module may be switched to current mode
+//!   ([`PowerCubePlant::command_current`], [`CurrentDrive`]) and the arm taken apart onto the
+//!   bench ([`PowerCubePlant::set_loaded`]), as identification does;
 //! * the parts of the PowerCube model, one per file: [`BusTiming`], [`RampGenerator`], [`Servo`],
-//!   [`Integrator`], [`motor_current`], [`CurrentOffset`], [`quantise`].
+//!   [`Integrator`], [`motor_current`], [`settled_velocity`], [`CurrentOffset`], [`quantise`].
 //!
 //! Time is the plant's: each [`Plant::measure`] is one bus transaction that happens after the
 //! previous one, so the order of the calls is the bus order.
 
 mod bus;
+mod current_mode;
 mod current_offset;
 mod encoder;
 mod ideal;
@@ -25,6 +28,9 @@ mod rng;
 mod servo;
 
 pub use bus::{BusClock, BusTiming, PAPER_PERIOD};
+pub use current_mode::{
+    bench_step, settled_velocity, CurrentDrive, ModuleMode, BENCH_TIME_CONSTANT,
+};
 pub use current_offset::CurrentOffset;
 pub use encoder::{quantise, ENCODER_STEP};
 pub use ideal::IdealPlant;

@@ -1,12 +1,13 @@
 //! The simulated PowerCube arm: rigid-body dynamics of the whole arm driven by one module per
-//! joint, each following the extended ramp commands it gets with its own ramp generator and servo.
+//! joint, each following the extended ramp commands it gets with its own ramp generator and servo,
+//! or driving a commanded current ([`super::current_mode`]).
 
 use super::integrator::{hermite, ArmDynamics, ServoLaw};
 use super::ramp::RampLimits;
 use super::{
-    check_finite, check_joint, check_place, current_limited_torque, module_current, quantise,
-    BusClock, CurrentOffset, Measurement, Plant, PowerCubeConfig, RampCommand, RampGenerator,
-    Servo,
+    bench_step, check_finite, check_joint, check_place, current_limited_torque, module_current,
+    quantise, settled_velocity, BusClock, CurrentDrive, CurrentOffset, Measurement, ModuleMode,
+    Plant, PowerCubeConfig, RampCommand, RampGenerator, Servo,
 };
 use crate::dynamics::gravity;
 use crate::error::{Error, Result};
@@ -29,6 +30,12 @@ struct Pending {
 /// generators step, and the rigid-body dynamics of the arm (gravity included) is integrated under
 /// their servos' torques. A reading falls between steps and is interpolated, so reading does not
 /// disturb the motion.
+///
+/// A module in current mode ([`Self::command_current`]) drives its joint with the torque of
+/// [`CurrentDrive`] instead of its servo; any ramp command returns it to position mode. Taken
+/// off the arm ([`Self::set_loaded`] `false`, the paper's bench test) the modules carry no joint
+/// torque: each follows its ramp set-point exactly, or in current mode goes to its
+/// [`settled_velocity`] at zero torque with the time constant `config.bench_time_constant`.
 #[derive(Debug, Clone)]
 pub struct PowerCubePlant {
     robot: Robot,
@@ -53,6 +60,10 @@ pub struct PowerCubePlant {
     dynamics: Option<ArmDynamics>,
     /// The positions the modules last reported: the host aims its ramp targets from them.
     reported: Vec<f64>,
+    /// What each module is told to do.
+    modes: Vec<ModuleMode>,
+    /// The modules are in the arm (false: on the bench, no joint torque).
+    loaded: bool,
 }
 
 impl PowerCubePlant {
@@ -99,6 +110,8 @@ impl PowerCubePlant {
             pending: VecDeque::new(),
             dynamics: None,
             reported: vec![0.0; n],
+            modes: vec![ModuleMode::Position; n],
+            loaded: true,
         };
         plant.place(&vec![0.0; n])?;
         Ok(plant)
@@ -145,29 +158,135 @@ impl PowerCubePlant {
         &self.tau
     }
 
-    /// The set-points (position rad, velocity rad/s) of the modules' ramp generators.
+    /// The set-points (position rad, velocity rad/s) of the modules' ramp generators; a module
+    /// in current mode has none and gives its joint's state.
     pub fn set_points(&self) -> Vec<(f64, f64)> {
-        self.ramps
-            .iter()
-            .map(|r| (r.position(), r.velocity()))
+        (0..self.q.len())
+            .map(|j| match self.modes[j] {
+                ModuleMode::Position => (self.ramps[j].position(), self.ramps[j].velocity()),
+                ModuleMode::Current(_) => (self.q[j], self.qd[j]),
+            })
             .collect()
     }
 
-    /// The current of module `j` (A) by the motor model at joint velocity `qd` and torque `tau`.
+    /// The current of module `j` (A): in current mode the commanded current (signed, capped at
+    /// the module's maximum; the module regulates it), else the motor model at joint velocity
+    /// `qd` (rad/s) and torque `tau` (N m).
     pub fn module_current(&self, j: usize, qd: f64, tau: f64) -> f64 {
-        module_current(&self.motors[j], qd, tau)
+        let m = &self.motors[j];
+        match self.modes[j] {
+            ModuleMode::Current(i) => i.clamp(-m.max_current, m.max_current),
+            ModuleMode::Position => module_current(m, qd, tau),
+        }
+    }
+
+    /// The motor models of the simulated modules (the robot's unless replaced).
+    pub fn motors(&self) -> &[Motor] {
+        &self.motors
+    }
+
+    /// Replaces the motor model of module `joint` (0-based): the "true" parameters of simulated
+    /// modules that an identification is to find.
+    ///
+    /// # Errors
+    /// [`crate::Error::Input`] for a bad joint, or values that are not finite, negative, or a
+    /// gear ratio or current limit that is not positive.
+    pub fn set_motor(&mut self, joint: usize, m: Motor) -> Result<()> {
+        check_joint(joint, self.q.len())?;
+        check_finite("motor", &[m.igap, m.kb, m.km, m.gear_ratio, m.max_current])?;
+        if m.igap < 0.0 || m.kb < 0.0 || m.km < 0.0 || m.gear_ratio <= 0.0 || m.max_current <= 0.0 {
+            return Err(Error::Input(format!(
+                "joint {} motor: igap, kb, km must be >= 0 and gear_ratio, max_current > 0, got                  igap {}, kb {}, km {}, gear_ratio {}, max_current {}",
+                joint + 1,
+                m.igap,
+                m.kb,
+                m.km,
+                m.gear_ratio,
+                m.max_current
+            )));
+        }
+        self.motors[joint] = m;
+        self.dynamics = None;
+        Ok(())
+    }
+
+    /// What each module is told to do.
+    pub fn modes(&self) -> &[ModuleMode] {
+        &self.modes
+    }
+
+    /// Whether the modules are in the arm (true) or on the bench.
+    pub fn loaded(&self) -> bool {
+        self.loaded
+    }
+
+    /// Mounts the modules in the arm (`true`) or takes them onto the bench (`false`, no joint
+    /// torque), at rest where they are: velocities zero, every module in position mode holding
+    /// its position (in the arm, its servo holding the gravity load). The clock runs on.
+    pub fn set_loaded(&mut self, loaded: bool) {
+        self.loaded = loaded;
+        let q = self.q.clone();
+        let g = if loaded {
+            gravity(&self.robot, &q).to_vec()
+        } else {
+            vec![0.0; q.len()]
+        };
+        for j in 0..q.len() {
+            self.ramps[j] = RampGenerator::new(q[j], ramp_limits(&self.robot, &self.config, j));
+            self.servos[j] = Servo::new(self.config.servo[j]);
+            self.servos[j].hold(g[j]);
+        }
+        self.modes.fill(ModuleMode::Position);
+        self.qd.fill(0.0);
+        self.q_prev.copy_from_slice(&q);
+        self.qd_prev.fill(0.0);
+        self.tau.copy_from_slice(&g);
+        self.dynamics = None;
     }
 
     /// Hands module `joint` (0-based) an extended ramp command at once: the entry point of a
-    /// simulated CAN module, which receives the ramp itself rather than an acceleration `u`.
+    /// simulated CAN module, which receives the ramp itself rather than an acceleration `u`. A
+    /// module in current mode returns to position mode.
     ///
     /// # Errors
     /// [`crate::Error::Input`] for a bad joint or non-finite command values.
     pub fn command_ramp(&mut self, joint: usize, c: RampCommand) -> Result<()> {
         check_joint(joint, self.q.len())?;
         check_finite("ramp command", &[c.target, c.velocity, c.acceleration])?;
+        self.position_mode(joint);
         self.ramps[joint].command(c);
         Ok(())
+    }
+
+    /// Puts module `joint` (0-based) in current mode at `current` (A, signed; capped at the
+    /// module's `max_current`) at once: the joint is driven by [`CurrentDrive`] (in the arm) or
+    /// goes to its [`settled_velocity`] (on the bench) until the next ramp command.
+    ///
+    /// # Errors
+    /// [`crate::Error::Input`] for a bad joint or a non-finite current.
+    pub fn command_current(&mut self, joint: usize, current: f64) -> Result<()> {
+        check_joint(joint, self.q.len())?;
+        check_finite("current", &[current])?;
+        let m = self.motors[joint].max_current;
+        self.modes[joint] = ModuleMode::Current(current.clamp(-m, m));
+        // the joint's damping changes: the implicit step's factor must follow
+        self.dynamics = None;
+        Ok(())
+    }
+
+    /// Returns module `joint` from current mode to position mode without a jump: its ramp
+    /// generator starts from the joint's state (braking to rest until commanded), its servo
+    /// holding the torque the joint has now.
+    fn position_mode(&mut self, joint: usize) {
+        if self.modes[joint] == ModuleMode::Position {
+            return;
+        }
+        self.modes[joint] = ModuleMode::Position;
+        let limits = ramp_limits(&self.robot, &self.config, joint);
+        self.ramps[joint] = RampGenerator::at(self.q[joint], self.qd[joint], limits);
+        self.servos[joint] = Servo::new(self.config.servo[joint]);
+        self.servos[joint].hold(self.tau[joint]);
+        self.dynamics = None;
     }
 
     /// Advances the arm to `t` (s; whole steps, the state between the last two interpolated) and
@@ -188,23 +307,38 @@ impl PowerCubePlant {
         Ok(())
     }
 
-    /// One step: deliver due commands, step the ramps, integrate the arm under the servos.
+    /// One step: deliver due commands, step the ramps, integrate the arm under the servos (or
+    /// the modules on the bench).
     fn step(&mut self) -> Result<()> {
         let h = self.config.step;
         let now = self.time();
         while self.pending.front().is_some_and(|p| p.t <= now) {
             let p = self.pending.pop_front().expect("checked above");
+            self.position_mode(p.joint);
             self.ramps[p.joint].command(p.command);
         }
-        // The servos aim at the set-points at the end of the step.
+        if !self.loaded {
+            self.bench_step(h);
+            self.tick += 1;
+            return Ok(());
+        }
+        // The servos aim at the set-points at the end of the step; a module in current mode
+        // is a torque source with viscous damping (no position gain).
         let n = self.q.len();
         let mut law = ServoLaw::zero(n);
         for j in 0..n {
+            let max = self.robot.joints[j].limits.effort;
+            if let ModuleMode::Current(i) = self.modes[j] {
+                let d = CurrentDrive::new(&self.motors[j], i);
+                law.c[j] = d.torque;
+                law.kd[j] = d.damping;
+                law.limit[j] = max;
+                continue;
+            }
             law.kp[j] = self.servos[j].gains.kp;
             law.kd[j] = self.servos[j].gains.kd;
             self.ramps[j].step(h);
             law.c[j] = self.servos[j].drive(self.ramps[j].position(), self.ramps[j].velocity());
-            let max = self.robot.joints[j].limits.effort;
             law.limit[j] = current_limited_torque(&self.motors[j], max, self.qd[j]);
         }
         if self.tick % u64::from(self.config.dynamics_refresh) == 0 || self.dynamics.is_none() {
@@ -230,11 +364,38 @@ impl PowerCubePlant {
         )?;
         self.tau.copy_from_slice(&tau[..n]);
         for j in 0..n {
-            let p = self.ramps[j].position();
-            self.servos[j].integrate(p, self.q[j], self.tau[j], law.limit[j], h);
+            if self.modes[j] == ModuleMode::Position {
+                let p = self.ramps[j].position();
+                self.servos[j].integrate(p, self.q[j], self.tau[j], law.limit[j], h);
+            }
         }
         self.tick += 1;
         Ok(())
+    }
+
+    /// One step of `h` (s) of the modules on the bench: no joint torque; in position mode the
+    /// joint is where its ramp set-point is, in current mode its velocity goes to the settled
+    /// velocity at zero torque (capped at the joint's velocity limit).
+    fn bench_step(&mut self, h: f64) {
+        self.q_prev.copy_from_slice(&self.q);
+        self.qd_prev.copy_from_slice(&self.qd);
+        self.tau.fill(0.0);
+        for j in 0..self.q.len() {
+            match self.modes[j] {
+                ModuleMode::Position => {
+                    self.ramps[j].step(h);
+                    self.q[j] = self.ramps[j].position();
+                    self.qd[j] = self.ramps[j].velocity();
+                }
+                ModuleMode::Current(i) => {
+                    let vmax = self.robot.joints[j].limits.velocity;
+                    let goal = settled_velocity(&self.motors[j], i, 0.0).clamp(-vmax, vmax);
+                    let (dq, v) = bench_step(self.qd[j], goal, self.config.bench_time_constant, h);
+                    self.q[j] += dq;
+                    self.qd[j] = v;
+                }
+            }
+        }
     }
 }
 
@@ -257,10 +418,15 @@ impl Plant for PowerCubePlant {
         self.q.len()
     }
 
-    /// At rest at `q`, every servo already holding its joint's gravity load.
+    /// At rest at `q`, every module in position mode, every servo already holding its joint's
+    /// gravity load (none on the bench).
     fn place(&mut self, q: &[f64]) -> Result<()> {
         check_place(q, self.q.len())?;
-        let g = gravity(&self.robot, q);
+        let mut g = gravity(&self.robot, q);
+        if !self.loaded {
+            g.fill(0.0);
+        }
+        self.modes.fill(ModuleMode::Position);
         for j in 0..q.len() {
             self.ramps[j] = RampGenerator::new(q[j], ramp_limits(&self.robot, &self.config, j));
             self.servos[j] = Servo::new(self.config.servo[j]);
@@ -307,11 +473,15 @@ impl Plant for PowerCubePlant {
         Ok(())
     }
 
-    /// The motor model on the true velocities and servo torques, plus the model's error.
+    /// The motor model on the true velocities and servo torques (the commanded current of a
+    /// module in current mode), plus the model's error.
     fn supply_current(&mut self) -> Option<f64> {
         let t = self.bus.last();
         let i: f64 = (0..self.q.len())
-            .map(|j| module_current(&self.motors[j], self.joint_at(j, t).1, self.tau[j]))
+            .map(|j| {
+                self.module_current(j, self.joint_at(j, t).1, self.tau[j])
+                    .abs()
+            })
             .sum();
         Some(i + self.offset.at(t))
     }

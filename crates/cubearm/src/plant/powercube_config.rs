@@ -2,7 +2,7 @@
 
 use super::encoder::ENCODER_STEP;
 use super::ramp::{MIN_ACCELERATION, MIN_VELOCITY};
-use super::{joint_inertia_range, BusTiming, Integrator, ServoGains};
+use super::{joint_inertia_range, BusTiming, Integrator, ServoGains, BENCH_TIME_CONSTANT};
 use crate::error::{Error, Result};
 use crate::Robot;
 
@@ -51,6 +51,9 @@ pub struct PowerCubeConfig {
     pub current_error_mean: f64,
     /// Largest deviation of the current model's error from its mean, A.
     pub current_error_amplitude: f64,
+    /// Time constant of an unloaded module's velocity in current mode, s
+    /// ([`super::BENCH_TIME_CONSTANT`]).
+    pub bench_time_constant: f64,
     /// Seeds the bus jitter and the current model's error.
     pub seed: u64,
 }
@@ -79,6 +82,7 @@ impl PowerCubeConfig {
             min_acceleration: MIN_ACCELERATION,
             current_error_mean: PAPER_CURRENT_ERROR_MEAN,
             current_error_amplitude: PAPER_CURRENT_ERROR_AMPLITUDE,
+            bench_time_constant: BENCH_TIME_CONSTANT,
             seed,
         }
     }
@@ -118,6 +122,9 @@ impl PowerCubeConfig {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(bad(what, v));
             }
+        }
+        if !(self.bench_time_constant.is_finite() && self.bench_time_constant > 0.0) {
+            return Err(bad("bench_time_constant", self.bench_time_constant));
         }
         if !self.current_error_mean.is_finite() {
             return Err(bad("current_error_mean", self.current_error_mean));

@@ -90,6 +90,20 @@ impl RampGenerator {
         }
     }
 
+    /// Moving at `velocity` (rad/s) through `position` (rad), as a module that leaves current
+    /// mode: until its next command it brakes to rest at its largest acceleration.
+    pub fn at(position: f64, velocity: f64, limits: RampLimits) -> Self {
+        let a = limits.max_acceleration;
+        let mut g = RampGenerator::new(position, limits);
+        g.v = velocity;
+        g.command(RampCommand {
+            target: position + velocity * velocity.abs() / (2.0 * a),
+            velocity: velocity.abs(),
+            acceleration: a,
+        });
+        g
+    }
+
     /// Takes a new command. The profile goes on from the present set-point (position and velocity),
     /// so the set-point stays continuous; limits and thresholds are applied here.
     pub fn command(&mut self, c: RampCommand) {
