@@ -13,7 +13,7 @@ import pytest
 import cubearm
 from cubearm.can import (
     FrameLog,
-    KinematicBackend,
+    PowerCubeBackend,
     ModuleError,
     Param,
     PowerCubeBus,
@@ -127,7 +127,7 @@ def test_move_ramp_extended_is_three_round_trips_and_returns_position_and_state(
 
 
 def test_move_step_reaches_the_target_in_the_time(make):
-    driver, arm = make(backend=KinematicBackend(ROBOT))  # the module's step command exactly
+    driver, arm = make()  # the plant's servo follows the step's ramp
     driver.move_step(4, 0.3, 0.5)
     assert sent(driver.log, "tx")[-1] == (0x0E4, b"\x0b\x06" + struct.pack("<f", 0.3) + b"\xf4\x01")
     driver.clock.sleep(0.25)
@@ -137,8 +137,8 @@ def test_move_step_reaches_the_target_in_the_time(make):
 
 
 def test_current_mode_drives_an_unloaded_module_at_the_model_velocity(make):
-    driver, arm = make(backend=KinematicBackend(ROBOT))  # current mode: a module on a bench
-    arm.backend.loaded = False
+    driver, arm = make()
+    arm.backend.loaded = False  # current mode: a module on a bench
     pos, st = driver.set_current_extended(6, 2.0)
     assert sent(driver.log, "tx")[-1] == (0x0E6, b"\x0b\x12\x00\x00\x00\x40")
     driver.clock.sleep(0.4)

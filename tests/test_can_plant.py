@@ -57,8 +57,30 @@ def test_backend_follows_a_ramp_against_gravity() -> None:
     assert abs(q[1] - (q0[1] + 0.3)) < 2e-3  # reached the target within the servo's error
     assert np.all(np.abs(q[[0, 2, 3, 4, 5]] - q0[[0, 2, 3, 4, 5]]) < 2e-3)  # the others held
     assert cur.shape == (6,) and np.all(cur >= r.actuator("igap") - 1e-12)
-    with pytest.raises(CanError, match="current mode"):
-        be.step(2.1, [ModuleCommand("current", current=1.0)] * 6)
+    with pytest.raises(CanError, match="not modelled"):
+        be.step(2.1, [ModuleCommand("spin")] * 6)
+
+
+def test_backend_in_current_mode_in_the_arm_runs_at_the_motor_model_velocity() -> None:
+    """Joint 1 turns about the vertical axis: no gravity load, so in current mode it settles at
+    the motor model's unloaded velocity (I - igap) / (kb G) while the other servos hold."""
+    r = cubearm.Robot.powercube6()
+    be = PowerCubeBackend(r)
+    q0 = np.radians([0, -60, -90, 0, -30, 0])
+    be.reset(0.0, q0)
+    cmds = [ModuleCommand("hold") for _ in range(6)]
+    cmds[0] = ModuleCommand("current", current=-5.0)
+    for k in range(1, 601):
+        q, qd, cur = be.step(k * 1e-3, cmds)
+    igap, kb, g = (r.actuator(k)[0] for k in ("igap", "kb", "gear_ratio"))
+    assert qd[0] == pytest.approx(-(5.0 - igap) / (kb * g), rel=1e-3)
+    assert cur[0] == -5.0  # the module regulates the commanded current
+    assert np.all(np.abs(q[1:] - q0[1:]) < 2e-3)  # the others held
+    # a ramp command returns it to position mode: it stops and holds
+    cmds[0] = ModuleCommand("ramp", target=float(q[0]) - 0.2, velocity=1.0, acceleration=5.0)
+    for k in range(601, 2001):
+        q, qd, cur = be.step(k * 1e-3, cmds)
+    assert abs(qd[0]) < 1e-3 and cur[0] == pytest.approx(r.actuator("igap")[0], abs=0.05)
 
 
 def test_the_simulated_modules_are_the_plant_with_its_thresholds() -> None:

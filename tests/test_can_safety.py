@@ -13,7 +13,7 @@ import pytest
 import cubearm
 from cubearm.can import (
     FrameLog,
-    KinematicBackend,
+    PowerCubeBackend,
     PowerCubeBus,
     SafetyError,
     SafetyGuard,
@@ -270,7 +270,7 @@ def test_targets_are_clamped_into_the_limits(rig):
 
 
 def test_velocity_acceleration_and_current_are_clamped(rig):
-    driver, arm = rig(backend=KinematicBackend(ROBOT))  # current mode: modules on a bench
+    driver, arm = rig(backend=PowerCubeBackend(ROBOT, loaded=False))  # current mode: modules on a bench
     g = SafetyGuard(driver, ROBOT)
     driver.enable_watchdog(1)
     g.move_ramp_extended(0, 0.5, 100.0, 1e4, position=0.0)

@@ -32,7 +32,7 @@ import cubearm
 from cubearm import cli
 from cubearm.can import (
     FrameLog,
-    KinematicBackend,
+    PowerCubeBackend,
     SafetyError,
     Tolerances,
     TrajectoryRefused,
@@ -364,7 +364,7 @@ def test_3_tolerances_come_from_the_command_line(planned: Path) -> None:
     rc, _, err = run_cli("run", str(planned), "--path-tolerance", "0")
     assert rc == 2 and "must be a finite angle in (0, 180] deg" in err
     rc, _, err = run_cli("run", str(planned), "--goal-tolerance", "1", "2")
-    assert rc == 2 and "--goal-tolerance: give one value or 6 (one per joint), got 2" in err
+    assert rc == 2 and "--goal-tolerance: expected 1 value or 6 values (one per joint), got 2" in err
 
 
 def test_3_a_callable_reference_is_checked_sample_by_sample(rig) -> None:
@@ -509,7 +509,7 @@ def test_6_user_mistakes_end_with_one_line(what: str, planned: Path, tmp_path: P
     elif what == "ids":
         args, needle = ("identify", "--bus", "sim", "--ids", "a,b"), "--ids: expected 6 comma-separated module ids"
     elif what == "sim-start":
-        args, needle = ("run", str(planned), "--sim-start", "1", "2"), "--sim-start: expected 6 angles (deg), got 2"
+        args, needle = ("run", str(planned), "--sim-start", "1", "2"), "--sim-start: expected 6 values (one per joint, deg), got 2"
     else:
         text = {"traj-list": "[1]", "traj-null": "null", "traj-not-json": "{'a': 1",
                 "traj-limits-list": json.dumps({**d, "limits": [1, 2]}),
@@ -534,7 +534,7 @@ def test_6_the_can_package_raises_cubearms_errors() -> None:
                  lambda: run_on_bus(None, R, lambda t: (START, 0 * START, 0 * START), GAINS, 1.0, scheme="fast"),  # type: ignore[arg-type]
                  lambda: run_on_bus(None, R, lambda t: (START, 0 * START, 0 * START), "x", 1.0),  # type: ignore[arg-type]
                  lambda: Tolerances.for_robot(R, path=-1.0),
-                 lambda: KinematicBackend(R, torque="none")):
+                 lambda: PowerCubeBackend(R, igap=[-1.0] * 6)):
         with pytest.raises(CubearmError):
             call()
 
@@ -568,15 +568,17 @@ def test_8_one_gain_design_one_current_formula_and_no_physics_switch(planned: Pa
     assert discrete_gains(0.0164) == design_gains(0.0164).kd
     rng = np.random.default_rng(3)
     qd, tau = rng.normal(0, 1, (50, 6)), rng.normal(0, 20, (50, 6))
-    be = KinematicBackend(R)
-    be.qd = qd[0].copy()
-    be.qdd = np.zeros(6)
     g = R.actuator("gear_ratio")
     want = R.actuator("igap") + R.actuator("kb") * g * np.abs(qd) + R.actuator("km") * np.abs(tau) / g  # written out
     got = cubearm._native.motor_currents(R._r, qd, tau)
     np.testing.assert_allclose(got, want, rtol=1e-14)
-    tau0 = R.rnea(be.q, be.qd, be.qdd)
-    np.testing.assert_allclose(be.currents(), cubearm._native.motor_currents(R._r, be.qd, tau0), rtol=1e-14)
+    # the simulated modules' physics is the Rust plant, and their currents are that formula: an
+    # arm holding still at START carries its gravity load
+    arm = cubearm._native.PowerCubeArm(R._r, START.tolist(), 0, True)
+    q, qd0, cur = arm.advance(0.3)
+    np.testing.assert_allclose(q, START, atol=1e-9)
+    np.testing.assert_allclose(cur, cubearm._native.motor_currents(R._r, np.zeros(6), R.gravity(START)), rtol=1e-9)
+    assert not hasattr(cubearm.can, "KinematicBackend")  # no second physics
     rc, _, err = run_cli("run", str(planned), "--physics", "kinematic")
     assert rc == 2 and "unrecognized arguments: --physics" in err
 

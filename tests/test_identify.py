@@ -14,7 +14,7 @@ import pytest
 
 import cubearm
 from cubearm import identify as ident
-from cubearm.can import KinematicBackend, SensorNoise, simulated_bus
+from cubearm.can import PowerCubeBackend, SensorNoise, simulated_bus
 
 ROBOT = cubearm.Robot.powercube6()
 
@@ -47,7 +47,8 @@ def identified():
     f[:, 1:3] = f[:, :1]  # joints 1-3 are one module type (PR-090): one set of true values
     true = {k: ROBOT.actuator(k) * f[i] for i, k in enumerate(("igap", "kb", "km"))}
     payload = ROBOT.with_payload(4.0, [0.15, 0.05, 0.1], np.eye(3) * 0.01)  # a known test mass
-    backend = KinematicBackend(ROBOT, igap=true["igap"], kb=true["kb"], km=true["km"], load_robot=payload, loaded=False)
+    # the Rust plant with the payload's dynamics and the true motor parameters, on the bench
+    backend = PowerCubeBackend(payload, igap=true["igap"], kb=true["kb"], km=true["km"], loaded=False)
     noise = SensorNoise(velocity_std=0.002, velocity_rel=0.005, current_std=0.01, outlier_fraction=0.10)
     driver, arm = simulated_bus(ROBOT, backend=backend, noise=noise, seed=11, driver_kwargs={"reset_wait": 0.01})
 

@@ -129,7 +129,9 @@ CASES: dict[str, tuple[Callable[[], Callable[..., Any]], list[Any]]] = {
     "PlanProblem.evaluate": (lambda: problem().evaluate, [[0.5, 0.5, 0.5]]),
     "PlanProblem.t_star": (lambda: problem().t_star, []),
     "PlanProblem.spline": (lambda: problem().spline, []),
-    "PowerCubeArm": (lambda: _native.PowerCubeArm, [R, Q.tolist(), 0, False]),
+    "PowerCubeArm": (lambda: _native.PowerCubeArm, [R, Q.tolist(), 0, False, [1.0] * 6, [0.05] * 6, [10.0] * 6]),
+    "PowerCubeArm.command_current": (lambda: _native.PowerCubeArm(R, Q.tolist()).command_current, [0, 2.0]),
+    "PowerCubeArm.set_loaded": (lambda: _native.PowerCubeArm(R, Q.tolist()).set_loaded, [False]),
     "PowerCubeArm.reset": (lambda: _native.PowerCubeArm(R, Q.tolist()).reset, [Q.tolist()]),
     "PowerCubeArm.command_ramp": (lambda: _native.PowerCubeArm(R, Q.tolist()).command_ramp, [0, 0.3, 1.0, 1.0]),
     "PowerCubeArm.advance": (lambda: _native.PowerCubeArm(R, Q.tolist()).advance, [0.05]),
@@ -142,7 +144,7 @@ PROPERTIES = {
     "PlanProblem": (problem, ["n_vars"]),
     "Trajectory": (trajectory, ["joints", "knot_times", "intervals", "knot_positions", "knot_accelerations", "via_knots",
                                 "duration", "is_paper_class"]),
-    "PowerCubeArm": (lambda: _native.PowerCubeArm(R, Q.tolist()), ["time"]),
+    "PowerCubeArm": (lambda: _native.PowerCubeArm(R, Q.tolist()), ["time", "loaded"]),
 }
 
 

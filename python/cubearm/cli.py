@@ -521,7 +521,7 @@ def _tolerances(args: argparse.Namespace, robot: Robot) -> Any:
         v = getattr(args, f"{name}_tolerance")
         if v is not None:
             if len(v) not in (1, robot.dof):
-                raise InputError(f"--{name}-tolerance: give one value or {robot.dof} (one per joint), got {len(v)}")
+                raise InputError(f"--{name}-tolerance: expected 1 value or {robot.dof} values (one per joint), got {len(v)}")
             kw[name] = v if len(v) > 1 else v[0]
     return Tolerances.for_robot(robot, **kw)
 
@@ -529,12 +529,14 @@ def _tolerances(args: argparse.Namespace, robot: Robot) -> Any:
 def cmd_run(args: argparse.Namespace) -> int:
     from .can import FrameLog, PowerCubeBus, SafetyGuard, open_bus, run_on_bus, simulated_bus
     from .can.approach import go_to_start
+    from .can.safety import require_motor_model
     from .can.validate import validate_for_motion
     from .control import design_gains
 
     robot_arg = _robot(args) if args.robot != "powercube6" else None
     traj, doc = load_trajectory(args.trajectory, robot_arg)
     robot = traj.robot
+    require_motor_model(robot)  # PowerCube modules, real or simulated: before any frame
     inputs = [args.trajectory] + [p for p in (args.task, args.robot) if p and Path(p).exists()]
     if args.log and any(_same_file(args.log, p) for p in inputs):
         raise InputError(f"--log {args.log}: that is an input file; give the frame log another name")
@@ -561,7 +563,7 @@ def cmd_run(args: argparse.Namespace) -> int:
             start = q0
             if args.sim_start is not None:
                 if len(args.sim_start) != robot.dof:
-                    raise InputError(f"--sim-start: expected {robot.dof} angles (deg), got {len(args.sim_start)}")
+                    raise InputError(f"--sim-start: expected {robot.dof} values (one per joint, deg), got {len(args.sim_start)}")
                 start = np.radians(args.sim_start)
             # simulated modules (the Rust plant) on a virtual bus with a simulated clock
             driver, arm = simulated_bus(robot, q0=start, driver_kwargs={"log": log, "dry_run": args.dry_run,

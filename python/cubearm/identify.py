@@ -52,7 +52,7 @@ from . import _bounds
 from ._io import write_atomic
 from .can.driver import PowerCubeBus
 from .can.protocol import ShortState
-from .can.safety import SafetyGuard
+from .can.safety import SafetyGuard, require_motor_model
 from .errors import CubearmError, InputError
 from .robot import Robot
 
@@ -269,7 +269,7 @@ def measure_static_currents(
     move_timeout: float = 20.0,
 ) -> tuple[Array, Array]:
     """Moves to every pose, waits, reads every module's current ``samples`` times; returns
-    (measured positions (P, 6) rad, currents (P, samples, 6) A)."""
+    (measured positions (P, dof) rad, currents (P, samples, dof) A)."""
     s = _Session(driver, guard, poll)
     pa = np.asarray(poses, dtype=float)
     qs, cur = [], []
@@ -316,6 +316,7 @@ def identify(
     norm: str = "bisquare",
     samples: int = 10,
     settle: float = 0.25,
+    pose_settle: float = 1.0,
     share_by_module: bool = True,
     max_rel_se: float = 0.01,
     between_phases: Callable[[], None] | None = None,
@@ -329,17 +330,21 @@ def identify(
     Args:
         driver: the bus driver; robot: the arm (limits, gear ratios, and the prior values kept
             where a parameter is not identified).
-        module_ids: module id of each joint (default ``driver.modules`` or 1..6).
+        module_ids: module id of each joint (default ``driver.modules`` or 1..dof).
         phases: which phases to run; a skipped phase keeps the robot file's values.
         joints: 0-based joints of phase 1 (default all).
         currents: per joint, the current ladder (default :func:`current_ladder` with
             ``levels`` steps).
-        poses: (P, 6) poses of phase 2 (default :func:`default_poses`).
+        poses: (P, dof) poses of phase 2 (default :func:`default_poses`).
         load_robot: the robot whose gravity loads the motors in phase 2 (e.g.
             ``robot.with_payload(...)`` with a known test mass); default ``robot``.
         norm: ``"bisquare"`` or ``"huber"``.
         samples: reads per level (phase 1) and per pose (phase 2).
-        settle: wait after each current step / move, s.
+        settle: wait after each current step (phase 1), s.
+        pose_settle: wait at each pose of phase 2 after the move has ended, s: the modules'
+            servos take up the gravity load with their integral, and any motion left shows in
+            the current (``kb G |qd|``, 4 A per rad/s on a PR-070). The simulated servos
+            (2 Hz integral corner) leave 0.1 A after 0.25 s and 1 mA after 1 s.
         share_by_module: take KM of a non-identifiable joint from an identified joint of the
             same module type.
         max_rel_se: KM counts as identified when its relative standard error is below this.
@@ -349,16 +354,18 @@ def identify(
             each pose of phase 2, and once at the end (``done == total``).
 
     Returns:
-        ``{"igap": [6], "kb": [6], "km": [6], "joints": [per-joint dicts with the OLS values,
+        ``{"igap": [dof], "kb": [dof], "km": [dof], "joints": [per-joint dicts with the OLS values,
         the sources, standard errors, sample counts], "norm": ...}``.
 
     Raises:
         SafetyError: a fault (every module halted first).
     """
+    require_motor_model(robot)
     n = robot.dof
     samples = _bounds.Count(2, 10_000).check(samples, "samples")
     levels = _bounds.Count(2, 100).check(levels, "levels")
     settle = _bounds.SETTLE_S.check(settle, "settle")
+    pose_settle = _bounds.SETTLE_S.check(pose_settle, "pose_settle")
     max_rel_se = _bounds.Range(0.0, 1.0, "", lo_open=True).check(max_rel_se, "max_rel_se")
     ids = list(module_ids) if module_ids is not None else (list(driver.modules) or list(range(1, n + 1)))
     guard = guard if guard is not None else SafetyGuard(driver, robot, ids)
@@ -430,11 +437,11 @@ def identify(
             measured = []
             for k in range(len(pz)):  # one pose at a time, for the progress
                 step(f"phase 2 (torque): pose {k + 1} of {len(pz)}")
-                measured.append(measure_static_currents(driver, guard, pz[k:k + 1], samples=samples, settle=settle))
+                measured.append(measure_static_currents(driver, guard, pz[k:k + 1], samples=samples, settle=pose_settle))
                 done += 1
             qs = np.concatenate([m[0] for m in measured])
             cur = np.concatenate([m[1] for m in measured])
-            tau = np.abs(lrobot.gravity(qs)) / gear  # (P, 6), motor side
+            tau = np.abs(lrobot.gravity(qs)) / gear  # (P, dof), motor side
             fitted: dict[str, list[tuple[int, float]]] = {}
             for j in range(n):
                 x = np.repeat(tau[:, j], cur.shape[1])
@@ -577,12 +584,15 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def parse_ids(text: str, dof: int) -> list[int]:
-    """``--ids 1,2,3,4,5,6``: one distinct module id in 1..31 per joint, or InputError."""
+    """``--ids 1,2,3,4,5,6`` (one per joint): one distinct module id in 1..31 per joint, or InputError."""
     try:
         ids = [int(x) for x in text.split(",")]
     except ValueError:
-        raise InputError(f"--ids: expected {dof} comma-separated module ids (e.g. 1,2,3,4,5,6), got {text!r}") from None
-    if len(ids) != dof or len(set(ids)) != dof or not all(1 <= i <= 31 for i in ids):
+        raise InputError(f"--ids: expected {dof} comma-separated module ids (e.g. {','.join(map(str, range(1, dof + 1)))}), "
+                         f"got {text!r}") from None
+    if len(ids) != dof:
+        raise InputError(f"--ids: expected {dof} values (one per joint), got {len(ids)}")
+    if len(set(ids)) != dof or not all(1 <= i <= 31 for i in ids):
         raise InputError(f"--ids: expected {dof} distinct module ids in 1..31, got {ids}")
     return ids
 
@@ -598,6 +608,7 @@ def cmd_identify(args: argparse.Namespace) -> int:
     shown = Bar()
 
     robot = Robot.load(args.robot)
+    require_motor_model(robot)  # before any frame
     text = builtin_toml(args.robot) if args.robot in builtin_names() else read_text(args.robot, "robot file")
     ids = parse_ids(args.ids, robot.dof) if args.ids else None
     if args.log and args.robot not in builtin_names() and _same_file(args.log, args.robot):
@@ -609,11 +620,11 @@ def cmd_identify(args: argparse.Namespace) -> int:
     driver: PowerCubeBus | None = None
     try:
         if args.bus == "sim":
-            from .can.physics import KinematicBackend
+            from .can.plant_backend import PowerCubeBackend
             from .can.sim import SensorNoise, simulated_bus
 
-            # modules on a bench in current mode first (the plant models position servos only)
-            bench = KinematicBackend(robot, loaded=False)
+            # the Rust plant: modules on the bench in current mode first, then in the arm
+            bench = PowerCubeBackend(robot, loaded=False)
             driver, arm = simulated_bus(
                 robot,
                 backend=bench,

@@ -231,8 +231,8 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     Ok(())
 }
 
-/// The simulated PowerCube arm driven module by module with extended ramp commands (the
-/// physics behind the simulated CAN modules).
+/// The simulated PowerCube arm driven module by module with extended ramp commands or motor
+/// currents (the physics behind the simulated CAN modules).
 #[pyclass(name = "PowerCubeArm", module = "cubearm._native")]
 pub struct PyPowerCubeArm {
     plant: PowerCubePlant,
@@ -241,21 +241,72 @@ pub struct PyPowerCubeArm {
 #[pymethods]
 impl PyPowerCubeArm {
     /// The arm at rest at q (rad, (dof,)); `seed` seeds the plant's randomness, `clean` drops
-    /// the quantisation, thresholds and current error. Needs the robot's motor model.
+    /// the quantisation, thresholds and current error. Needs the robot's motor model. `igap`
+    /// (A), `kb` (s A / rad) and `km` (A / N m), motor side, (dof,) each, replace the robot
+    /// file's values in the simulated modules (their "true" parameters).
     #[new]
-    #[pyo3(signature = (robot, q, seed = 0, clean = false))]
-    fn new(py: Python<'_>, robot: &PyRobot, q: Vec<f64>, seed: u64, clean: bool) -> PyResult<Self> {
+    #[pyo3(signature = (robot, q, seed = 0, clean = false, igap = None, kb = None, km = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        robot: &PyRobot,
+        q: Vec<f64>,
+        seed: u64,
+        clean: bool,
+        igap: Option<Vec<f64>>,
+        kb: Option<Vec<f64>>,
+        km: Option<Vec<f64>>,
+    ) -> PyResult<Self> {
         guard(py, || {
             let r = &robot.inner;
-            joint_vector(py, "q", &q, r.dof())?;
+            let dof = r.dof();
+            joint_vector(py, "q", &q, dof)?;
             let c = if clean {
                 PowerCubeConfig::clean(r)
             } else {
                 PowerCubeConfig::paper(r, seed)
             };
             let mut plant = PowerCubePlant::new(r, c).map_err(|e| to_py(py, e))?;
+            for (name, values) in [("igap", igap), ("kb", kb), ("km", km)] {
+                let Some(values) = values else { continue };
+                joint_vector(py, name, &values, dof)?;
+                for (j, &x) in values.iter().enumerate() {
+                    let mut m = plant.motors()[j].clone();
+                    *match name {
+                        "igap" => &mut m.igap,
+                        "kb" => &mut m.kb,
+                        _ => &mut m.km,
+                    } = x;
+                    plant.set_motor(j, m).map_err(|e| to_py(py, e))?;
+                }
+            }
             plant.place(&q).map_err(|e| to_py(py, e))?;
             Ok(PyPowerCubeArm { plant })
+        })
+    }
+
+    /// Module `joint` (0-based) goes into current mode at `current` (A, signed, capped at the
+    /// module's maximum) until its next ramp command.
+    fn command_current(&mut self, py: Python<'_>, joint: usize, current: f64) -> PyResult<()> {
+        guard(py, || {
+            self.plant
+                .command_current(joint, current)
+                .map_err(|e| to_py(py, e))
+        })
+    }
+
+    /// True while the modules are in the arm, False on the bench (see `set_loaded`).
+    #[getter]
+    fn loaded(&self, py: Python<'_>) -> PyResult<bool> {
+        guard(py, || Ok(self.plant.loaded()))
+    }
+
+    /// Mounts the modules in the arm (True) or puts them on the bench (False: no joint torque,
+    /// the paper's unloaded test), at rest where they are, every module in position mode.
+    fn set_loaded(&mut self, py: Python<'_>, loaded: bool) -> PyResult<()> {
+        guard(py, || {
+            self.plant.set_loaded(loaded);
+            Ok(())
         })
     }
 
@@ -286,7 +337,8 @@ impl PyPowerCubeArm {
         })
     }
 
-    /// Advances to t (s): (q rad, qd rad/s, per-joint motor currents A from the paper's model).
+    /// Advances to t (s): (q rad, qd rad/s, per-joint motor currents A: the paper's model, or
+    /// the commanded current of a module in current mode).
     #[allow(clippy::type_complexity)]
     fn advance(&mut self, py: Python<'_>, t: f64) -> PyResult<(Vec<f64>, Vec<f64>, Vec<f64>)> {
         guard(py, || {

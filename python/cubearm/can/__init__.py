@@ -18,7 +18,7 @@ from .driver import ModuleInfo, PowerCubeBus, Reply, open_bus
 from .errors import CanError, ModuleError, SafetyError, TrajectoryRefused
 from .log import FrameLog, FrameRecord, read_csv
 from .loop import SCHEMES, STATE_POLLS, ModuleCycleStats, RunResult, discrete_gains, run_on_bus
-from .physics import KinematicBackend, ModuleCommand, PhysicsBackend
+from .physics import ModuleCommand, PhysicsBackend
 from .protocol import Cmd, Config, Frame, Motion, Param, ReplyMatch, ShortState, State
 from .safety import SafetyGuard
 from .plant_backend import PowerCubeBackend
@@ -56,7 +56,6 @@ __all__ = [
     "Terminated",
     "halting_signals",
     "PowerCubeBackend",
-    "KinematicBackend",
     "ModuleCommand",
     "PhysicsBackend",
     "Cmd",

@@ -107,7 +107,7 @@ class ModuleCycleStats:
 
 @dataclass
 class RunResult:
-    """What a run recorded; arrays are (cycles, 6), times in s since the loop started.
+    """What a run recorded; arrays are (cycles, dof), times in s since the loop started.
 
     ``t_cmd``: when the module's extended move was sent; ``t_meas``: when its reply (the
     measured position) arrived; ``q``: measured positions; ``qd``: velocity estimates;
@@ -184,7 +184,8 @@ class RunResult:
         return "\n".join(lines)
 
 
-def _gains(gains: Any) -> tuple[Array, Array]:
+def _gains(gains: Any, dof: int) -> tuple[Array, Array]:
+    """Per-joint (kd1, kd2), each (dof,), from one pair or one pair per joint."""
     try:
         g = np.asarray(gains, dtype=float)
     except (TypeError, ValueError) as e:
@@ -192,12 +193,12 @@ def _gains(gains: Any) -> tuple[Array, Array]:
     if not np.all(np.isfinite(g)):
         raise InputError(f"gains must be finite, got {g.tolist()}")
     if g.shape == (2,):
-        return np.full(6, g[0]), np.full(6, g[1])
-    if g.shape == (6, 2):
+        return np.full(dof, g[0]), np.full(dof, g[1])
+    if g.shape == (dof, 2):
         return g[:, 0].copy(), g[:, 1].copy()
-    if g.shape == (2, 6):
+    if g.shape == (2, dof):
         return g[0].copy(), g[1].copy()
-    raise InputError(f"gains: expected (kd1, kd2), (6, 2) or (2, 6), got shape {g.shape}")
+    raise InputError(f"gains: expected (kd1, kd2), ({dof}, 2) or (2, {dof}) (one pair per joint), got shape {g.shape}")
 
 
 def _ref(reference: Reference, t: float) -> tuple[Array, Array, Array]:
@@ -243,11 +244,11 @@ def run_on_bus(
         robot: the robot that moves: joint limits, module maxima, collision boxes.
         reference: a :class:`cubearm.Trajectory` (checked against ``robot`` before any motion,
             see :func:`~cubearm.can.validate.validate_for_motion`), or ``t -> (q, qd, qdd)``
-            arrays (6,) (more items are ignored), checked sample by sample against the robot's
+            arrays (dof,) (more items are ignored), checked sample by sample against the robot's
             position, velocity and acceleration limits; ``t`` in s since the loop started.
-        gains: ``(kd1, kd2)`` (paper: ``(69.149, 16.153)`` for 16.4 ms), or per joint (6, 2).
+        gains: ``(kd1, kd2)`` (paper: ``(69.149, 16.153)`` for 16.4 ms), or per joint (dof, 2).
         t_end: s; default (a trajectory only) its duration plus 0.5 s.
-        module_ids: module id of each joint (default ``driver.modules`` or 1..6).
+        module_ids: module id of each joint (default ``driver.modules`` or 1..dof).
         scheme: ``"paper"`` (3 round trips per module), ``"acc"`` (2) or ``"pipelined"`` (2,
             all modules at once); see the module docstring.
         guard: the :class:`SafetyGuard` (default one for the robot).
@@ -297,6 +298,7 @@ def run_on_bus(
         raise InputError(f"finish must be 'hold', 'halt' or 'none', got {finish!r}")
     if state_poll not in STATE_POLLS:
         raise InputError(f"state_poll must be one of {', '.join(STATE_POLLS)}, got {state_poll!r}")
+    require_motor_model(robot)
     n = robot.dof
     traj = reference if isinstance(reference, Trajectory) else None
     if t_end is None:
@@ -313,7 +315,7 @@ def run_on_bus(
     tol = tolerances if tolerances is not None else Tolerances.for_robot(robot)
     if tol.path.shape != (n,):
         raise InputError(f"tolerances: expected {n} joints, got {tol.path.shape[0]}")
-    kd1, kd2 = _gains(gains)
+    kd1, kd2 = _gains(gains, n)
     ids = list(module_ids) if module_ids is not None else (list(driver.modules) or list(range(1, n + 1)))
     guard = guard if guard is not None else SafetyGuard(driver, robot, ids)
     clock = driver.clock

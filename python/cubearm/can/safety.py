@@ -41,6 +41,14 @@ FAR_OFFSET = math.pi - 0.1
 """The paper's far ramp target offset, rad."""
 
 
+def require_motor_model(robot: Robot) -> None:
+    """Raises :class:`~cubearm.errors.ModelError` naming the first joint of ``robot`` without a
+    motor model: a PowerCube module (real or simulated) needs one (current limit, gear ratio).
+    Called before any frame is sent."""
+    if not robot.has_motor_model:
+        robot._need_motor("running on PowerCube modules")
+
+
 def _f32_inside(x: float, lo: float, hi: float) -> float:
     """``x`` clamped to [lo, hi] such that its float32 value is inside [lo, hi] as well."""
     x = min(max(float(x), lo), hi)
@@ -60,7 +68,7 @@ class SafetyGuard:
         driver: the bus driver.
         robot: joint limits and actuator maxima (``max_velocity``, ``max_acceleration``,
             ``max_current``).
-        module_ids: default ``driver.modules`` or 1..6.
+        module_ids: default ``driver.modules`` or 1..dof.
         margin: distance kept from the joint limits by every target, rad.
         far_offset: the far ramp target offset, rad (pi - 0.1).
         far_threshold: a ramp target farther than this from the position needs the watchdog.
@@ -82,11 +90,12 @@ class SafetyGuard:
         position_tolerance: float = 0.01,
         halt_timeout: float = 0.02,
     ) -> None:
+        require_motor_model(robot)
         self.driver = driver
         self.robot = robot
         ids = list(module_ids) if module_ids is not None else (list(driver.modules) or list(range(1, robot.dof + 1)))
         if len(ids) != robot.dof:
-            raise InputError(f"{len(ids)} module ids {ids} for a {robot.dof}-joint robot")
+            raise InputError(f"module_ids: expected {robot.dof} values (one per joint), got {len(ids)}: {ids}")
         self.ids = ids
         self.q_min, self.q_max = robot.q_min, robot.q_max
         self.v_max = robot.actuator("max_velocity")

@@ -54,6 +54,7 @@ from .clock import SimClock, poll
 from ..errors import InputError
 from .physics import ModuleCommand, PhysicsBackend
 from .protocol import Cmd, Config, Frame, Motion, Param, State
+from .safety import require_motor_model
 
 if TYPE_CHECKING:
     from .driver import PowerCubeBus
@@ -186,7 +187,7 @@ class SimulatedArm:
         module_ids: the module id of each joint (default 1..6).
         backend: the physics (default :class:`~cubearm.can.plant_backend.PowerCubeBackend` of
             ``robot``: the rigid-body arm with the modules' ramp generators, servos and
-            thresholds; :class:`KinematicBackend` for current mode).
+            thresholds, and current mode).
         q0: initial joint positions, rad (default zeros).
         module_latency, latency_jitter: module processing time of a request and its standard
             deviation (Gaussian, clipped at zero), s.
@@ -220,6 +221,7 @@ class SimulatedArm:
         start_halted: bool = False,
         seed: int = 0,
     ) -> None:
+        require_motor_model(robot)
         self.robot = robot
         if bus is None:
             if channel is None:
@@ -231,7 +233,7 @@ class SimulatedArm:
         self.bus = bus
         ids = list(module_ids) if module_ids is not None else list(range(1, robot.dof + 1))
         if len(ids) != robot.dof or len(set(ids)) != len(ids) or not all(i in P.MODULE_IDS for i in ids):
-            raise InputError(f"module_ids must be {robot.dof} distinct ids in 1..31, got {ids}")
+            raise InputError(f"module_ids: expected {robot.dof} distinct ids in 1..31 (one per joint), got {ids}")
         self.module_ids = ids
         if backend is None:
             from .plant_backend import PowerCubeBackend
@@ -502,7 +504,7 @@ class SimulatedArm:
             if self._ramp_ended(j, c):
                 s |= S.RAMP_END
             else:
-                a = float(getattr(self.backend, "qdd", np.zeros(6))[j])
+                a = float(getattr(self.backend, "qdd", np.zeros(self.robot.dof))[j])
                 if abs(a) < 1e-9:
                     s |= S.RAMP_STEADY
                 elif a * v > 0:
