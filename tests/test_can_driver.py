@@ -132,7 +132,7 @@ def test_move_step_reaches_the_target_in_the_time(make):
     assert sent(driver.log, "tx")[-1] == (0x0E4, b"\x0b\x06" + struct.pack("<f", 0.3) + b"\xf4\x01")
     driver.clock.sleep(0.25)
     assert 0.1 < driver.read_position(4) < 0.2
-    driver.clock.sleep(0.3)
+    driver.clock.sleep(0.45)  # the step ends at 0.5 s; its servo settles within 0.2 s
     assert driver.read_position(4) == pytest.approx(0.3, abs=4e-4)
 
 

@@ -56,7 +56,7 @@ from ..robot import Robot
 from .driver import PowerCubeBus
 from .errors import SafetyError, TrajectoryRefused
 from .protocol import ShortState
-from .safety import SafetyGuard
+from .safety import SafetyGuard, require_motor_model
 from .signals import halting_signals
 from .supervision import Tolerances
 from .validate import SUPPLY_LIMIT, MotionCheck, validate_for_motion
