@@ -126,6 +126,10 @@ def test_cubearm_run_over_seven_simulated_modules(traj: cubearm.Trajectory, tmp_
     with open(log, newline="") as fh:
         ids = {int(r["id"], 16) for r in csv.DictReader(fh)}
     assert 0x0E7 in ids and 0x0A7 in ids  # module 7 was commanded and answered
+    p = cli("fk", *["0"] * 6, "--robot", str(ARM7))
+    assert p.returncode == 2 and "fk: expected 7 joint values (one per joint of powercube7), got 6" in p.stderr
+    p = cli("fk", *["0"] * 7, "--robot", str(ARM7), "--json")
+    assert p.returncode == 0 and np.allclose(json.loads(p.stdout)["position_m"], [0.0, 0.0, 1.07]), p.stdout
     p = cli("run", str(f), "--robot", str(ARM7), "--bus", "sim", "--sim-start", *["0"] * 6)
     assert p.returncode == 2 and "--sim-start: expected 7 values (one per joint, deg), got 6" in p.stderr
     p = cli("run", str(f), "--robot", str(ARM7), "--bus", "sim", "--path-tolerance", *["1"] * 6)
