@@ -111,6 +111,11 @@ def test_per_joint_lists_have_the_robots_length(traj: cubearm.Trajectory) -> Non
         run_on_bus(None, R7, traj, np.ones((6, 2)))  # type: ignore[arg-type]
     with pytest.raises(cubearm.InputError, match="expected one tolerance or 7"):
         Tolerances.for_robot(R7, path=[0.1] * 6)
+    # the simulated arm as its own process: one line, no traceback
+    p = subprocess.run([sys.executable, "-m", "cubearm.can", "--robot", str(ARM7), "--ids", "1,2,3,4,5,6"],
+                       capture_output=True, text=True, timeout=60)
+    assert p.returncode == 2 and "--ids: expected 7 values (one per joint), got 6" in p.stderr
+    assert "Traceback" not in p.stderr
 
 
 def test_cubearm_run_over_seven_simulated_modules(traj: cubearm.Trajectory, tmp_path: Path) -> None:
@@ -196,6 +201,9 @@ def test_an_arm_without_a_motor_model_is_refused_before_any_frame(tmp_path: Path
     p = cli("identify", "--bus", "sim", "--robot", str(NO_MOTOR), "--log", str(log))
     assert p.returncode == 2 and "joint 1" in p.stderr and "motor: missing" in p.stderr and "Traceback" not in p.stderr
     assert not log.exists() or len(log.read_text().splitlines()) <= 1  # no frame
+    p = subprocess.run([sys.executable, "-m", "cubearm.can", "--robot", str(NO_MOTOR)], capture_output=True, text=True,
+                       timeout=60)
+    assert p.returncode == 2 and "joint 1" in p.stderr and "motor: missing" in p.stderr and "Traceback" not in p.stderr
     mid = 0.5 * (panda.q_min + panda.q_max)  # a slow move, built directly (plan needs no more)
     traj = cubearm.Trajectory(panda, np.array([mid, mid + 0.3]), np.full(3, 1.0), Limits.from_robot(panda), None, 1.0, 1.0)
     f = write_atomic(tmp_path / "traj.json", traj.to_json())

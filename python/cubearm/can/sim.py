@@ -38,6 +38,7 @@ import heapq
 import itertools
 import math
 import signal
+import sys
 import threading
 import time
 from dataclasses import dataclass, field
@@ -820,13 +821,21 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--interface", default="udp_multicast", help="python-can interface (udp_multicast, socketcan, ...)")
     ap.add_argument("--channel", default="239.74.163.2", help="channel (multicast group, vcan0, ...)")
     ap.add_argument("--robot", default="powercube6", help="built-in robot name or robot file")
-    ap.add_argument("--ids", default=None, help="module ids of the joints, e.g. 1,2,3,4,5,6")
+    ap.add_argument("--ids", default=None, help="module id of each joint, comma separated (default 1..dof)")
     ap.add_argument("--latency", type=float, default=518e-6, help="module reply latency, s")
     ap.add_argument("--watchdog-timeout", type=float, default=0.05, help="watchdog timeout, s")
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args(argv)
-    robot = Robot.load(args.robot)
-    ids = [int(x) for x in args.ids.split(",")] if args.ids else None
+    from ..errors import CubearmError
+    from ..identify import parse_ids
+
+    try:  # a user's mistake is one line, no traceback
+        robot = Robot.load(args.robot)
+        require_motor_model(robot)
+        ids = parse_ids(args.ids, robot.dof) if args.ids else None  # one per joint
+    except CubearmError as e:
+        print(f"python -m cubearm.can: error: {e}", file=sys.stderr)
+        return 2
     bus = can.Bus(interface=args.interface, channel=args.channel)
     arm = SimulatedArm(
         robot, bus=bus, module_ids=ids, module_latency=args.latency, watchdog_timeout=args.watchdog_timeout, seed=args.seed
