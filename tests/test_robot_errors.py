@@ -380,7 +380,7 @@ def _joint_blocks(text: str) -> tuple[str, list[str], str]:
 def test_any_number_of_joints_loads(keep):
     head, joints, tail = _joint_blocks(PC6)
     r = cubearm.Robot.from_toml(head + "".join("[[joint]]" + j for j in joints[:keep]) + tail, "few.toml")
-    assert r.dof == keep and r.ik_class == "unsupported"
+    assert r.dof == keep and r.ik_class == "numerical"
     assert r.fk(np.zeros(keep)).shape == (4, 4) and r.rnea(*[np.zeros(keep)] * 3).shape == (keep,)
 
 
@@ -408,18 +408,20 @@ def test_wrong_joint_count():
     ],
 )
 def test_geometry_outside_the_ik_class(joint, key, value, unit, needle):
-    """Such an arm loads and does everything but IK, which says why it has no solver."""
+    """Such an arm loads, says why no closed form fits, and gets the numerical IK."""
     r = cubearm.Robot.from_toml(set_joint_key(PC6, joint, key, value, unit=unit), "other.toml")
-    assert r.ik_class == "unsupported"
+    assert r.ik_class == "numerical"
+    assert f"joint {joint + 1} (joint{joint + 1}): {needle}" in r.ik_no_closed_form, r.ik_no_closed_form
+    assert cubearm.Robot.powercube6().ik_no_closed_form == ""
     q = np.array([0.1, -0.4, 0.3, 0.2, 0.5, -0.1])
     T = r.fk(q)
-    assert r.ik(T).shape == (0, 6)
+    sols = r.ik(T)
     st = r.ik_status(T)
-    assert st.reason == "unsupported" and not st.ok
-    assert f"joint {joint + 1} (joint{joint + 1}): {needle}" in st.message, st.message
-    with pytest.raises(IkError) as e:
-        r.ik_nearest(T, q)
-    assert e.value.reason == "unsupported" and needle in str(e.value)
+    assert st.reason == "solved" and st.ok and st.count == len(sols) >= 1
+    for s in sols:
+        assert np.abs(r.fk(s) - T).max() < 1e-9
+    near = r.ik_nearest(T, q + 0.01)
+    assert np.abs(near - q).max() < 1e-6 and np.abs(r.fk(near) - T).max() < 1e-9
     assert r.rnea(q, Z, Z).shape == (6,) and isinstance(r.collides(q), bool)
 
 

@@ -28,7 +28,8 @@ def test_dof_kinds_and_classes():
     assert SCARA.joint_kinds == ["revolute", "revolute", "prismatic", "revolute"]
     assert PEND.continuous.tolist() == [True] and PEND.q_min[0] == -np.inf and PEND.q_max[0] == np.inf
     assert (cubearm.Robot.powercube6().ik_class, HUNG.ik_class, UR5.ik_class, PANDA.ik_class) == (
-        "opw", "opw", "unsupported", "unsupported")
+        "opw", "opw", "three_parallel", "numerical")
+    assert [r.ik_class for r in (PEND, SCARA, SNAKE)] == ["numerical"] * 3
     assert cubearm.Robot.powercube6().has_motor_model and not PANDA.has_motor_model
     assert body_names(7) == ("base", *(f"link{k}" for k in range(1, 8)), "env")
 
@@ -74,17 +75,40 @@ def test_the_other_arguments_name_their_shapes_too():
         PANDA.collision_model().trajectory_step(np.ones(6), 0.01)
 
 
-def test_ik_of_an_arm_outside_every_class_says_why():
-    T = UR5.fk(np.array([0.1, -1.0, 1.2, 0.3, 0.4, 0.5]))
-    assert UR5.ik(T).shape == (0, 6)
-    st = UR5.ik_status(T)
-    assert st.reason == "unsupported" and st.count == 0
-    assert "not of the OPW class" in st.message and "joint 4 (ur5_joint4)" in st.message
+def test_ik_of_every_arm_round_trips():
+    """Every test arm has an IK solver of its class: the pose's configuration is found, every
+    solution reproduces the pose and lies within the limits; ik_nearest from nearby returns it."""
+    rng = np.random.default_rng(5)
+    for r in (PEND, SCARA, UR5, HUNG, PANDA, SNAKE):
+        lo = np.where(np.isfinite(r.q_min), r.q_min, -np.pi)
+        hi = np.where(np.isfinite(r.q_max), r.q_max, np.pi)
+        for _ in range(20):
+            q = lo + rng.random(r.dof) * (hi - lo)
+            T = r.fk(q)
+            sols = r.ik(T, q_ref=q)
+            st = r.ik_status(T)
+            assert st.reason == "solved" and len(sols) >= 1, (r.name, st.message)
+            for s in sols:
+                assert np.abs(r.fk(s) - T).max() < 1e-9, r.name
+                assert np.all(s >= r.q_min - 1e-12) and np.all(s <= r.q_max + 1e-12)
+            # the nearest to the pose's own configuration is that configuration (a closed form
+            # lists it; the numerical search starts from q_ref and is there at once)
+            near = r.ik_nearest(T, q)
+            assert np.abs(near - q).max() < 1e-9, (r.name, near, q)
+    # a batch of the Panda: each pose has solutions
+    qs = np.array([[0.1 * k, -0.3, 0.2, -1.5, 0.1, 1.2, 0.3] for k in range(3)])
+    q, index = PANDA.ik_batch(np.stack([PANDA.fk(x) for x in qs]))
+    assert q.shape[1] == 7 and sorted(set(index.tolist())) == [0, 1, 2]
+
+
+def test_numerical_ik_says_why_it_fails():
+    far = PANDA.fk(np.zeros(7))
+    far[0, 3] = 3.0
+    st = PANDA.ik_status(far)
+    assert st.reason == "out_of_reach" and "reaches at most" in st.message
     with pytest.raises(IkError) as e:
-        UR5.ik_nearest(T, np.zeros(6))
-    assert e.value.reason == "unsupported"
-    q, index = PANDA.ik_batch(np.stack([PANDA.fk(np.zeros(7))] * 3))
-    assert q.shape == (0, 7) and index.shape == (0,)
+        PANDA.ik_nearest(far, np.zeros(7))
+    assert e.value.reason == "out_of_reach"
 
 
 def test_base_and_tool_frames():

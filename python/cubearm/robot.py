@@ -45,8 +45,9 @@ class IkStatus:
     """Why a pose has (no) IK solutions.
 
     Attributes:
-        reason: ``"solved"``, ``"out_of_reach"``, ``"outside_limits"`` or ``"unsupported"`` (no
-            IK solver for the arm's class yet).
+        reason: ``"solved"``, ``"out_of_reach"``, ``"outside_limits"``, ``"not_converged"`` (the
+            numerical solver reached the pose from no start; the message gives the closest it
+            came) or ``"unsupported"`` (no IK solver for the arm; no valid robot has that).
         message: a sentence that says how far off the pose is, or which joint blocks it.
         count: the number of solutions within the joint limits.
     """
@@ -195,8 +196,16 @@ class Robot:
 
     @property
     def ik_class(self) -> str:
-        """The IK class recognised from the geometry: ``"opw"`` or ``"unsupported"``."""
+        """The IK class recognised from the geometry (never the name): ``"opw"`` (joint 2
+        perpendicular to joint 1, joint 3 parallel to it, a spherical wrist), ``"three_parallel"``
+        (joints 2-4 parallel, the UR family) or ``"numerical"`` (every other arm)."""
         return str(self._d["ik_class"])
+
+    @property
+    def ik_no_closed_form(self) -> str:
+        """Why no closed-form IK class fits the arm (each recogniser's reason, naming the
+        joint), or ``""`` when one does."""
+        return str(self._d.get("ik_no_closed_form", ""))
 
     def _joint_values(self, *path: str) -> Array:
         out = []

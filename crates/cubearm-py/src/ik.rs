@@ -176,7 +176,7 @@ fn status_tuple(s: &IkStatus) -> (&'static str, String, usize) {
 }
 
 /// Why a pose has (no) solutions: `(reason, message, count)`, reason one of `solved`,
-/// `out_of_reach`, `outside_limits`, `unsupported`; a list of those for a batch.
+/// `out_of_reach`, `outside_limits`, `not_converged`, `unsupported`; a list of those for a batch.
 #[pyfunction]
 fn ik_status<'py>(
     py: Python<'py>,

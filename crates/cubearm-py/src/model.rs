@@ -112,7 +112,7 @@ impl PyRobot {
         self.inner.dof()
     }
 
-    /// The IK class the solver recognised: `opw` or `unsupported`.
+    /// The IK class the solver recognised: `opw`, `three_parallel` or `numerical`.
     #[getter]
     fn ik_class(&self) -> &'static str {
         self.inner.ik_solver().name()
@@ -138,6 +138,13 @@ impl PyRobot {
             d.set_item("ik_class", r.ik_solver().name())?;
             if let cubearm::ik::IkSolver::Unsupported(why) = r.ik_solver() {
                 d.set_item("ik_unsupported", why)?;
+            }
+            if let cubearm::ik::IkSolver::Numerical(_) = r.ik_solver() {
+                // why no closed form applies, naming the joint (users ask why IK is iterative)
+                d.set_item(
+                    "ik_no_closed_form",
+                    cubearm::ik::IkSolver::why_not_closed_form(r),
+                )?;
             }
             let joints = PyList::empty(py);
             for j in &r.joints {

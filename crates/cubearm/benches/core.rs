@@ -1,4 +1,7 @@
 //! Criterion benches of the hot paths: `cargo bench -p cubearm`.
+#[path = "../tests/ik_common/mod.rs"]
+mod ik_common;
+
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use cubearm::collision::{CollisionModel, CollisionOptions, Obb};
 use cubearm::{dynamics, ik, kinematics, Robot};
@@ -193,5 +196,57 @@ fn trajectory_benches(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(core, benches, trajectory_benches);
+/// The numerical IK from the middle of the joint box (a start that knows nothing of the target)
+/// to the first solution (what `ik::ik_nearest` runs for an arm of the numerical class), on the
+/// core model, 200 poses of uniform random configurations (fixed seed): the 7-joint Panda and
+/// xArm7, the UR5 without its closed form. And the UR5's closed form through the dispatch, all
+/// solutions within [-pi, pi].
+fn ik_benches(c: &mut Criterion) {
+    use cubearm::ik::{flange_target, numerical, NumericalOptions};
+    use ik_common::{middle, panda, ur5, xarm7, Lcg};
+    let opts = NumericalOptions::default();
+    let mut g = c.benchmark_group("ik_numerical");
+    for (arm, seed) in [(panda(), 1), (xarm7(), 2), (ur5(), 3)] {
+        let robot = arm.robot();
+        let mut rng = Lcg(seed);
+        let poses: Vec<_> = (0..200)
+            .map(|_| flange_target(&robot, &arm.fk(&rng.q(&arm))))
+            .collect();
+        let q_ref = middle(&arm);
+        let mut q = vec![0.0; arm.rows.len()];
+        g.throughput(Throughput::Elements(poses.len() as u64));
+        g.bench_function(arm.name, |b| {
+            b.iter(|| {
+                let mut solved = 0;
+                for p in black_box(&poses) {
+                    solved += numerical::nearest_into(robot.model(), p, &q_ref, &opts, &mut q)
+                        .is_ok() as usize;
+                }
+                solved
+            })
+        });
+    }
+    g.finish();
+    let mut arm = ur5();
+    arm.lo = vec![-std::f64::consts::PI; 6];
+    arm.hi = vec![std::f64::consts::PI; 6];
+    let robot = arm.robot();
+    let mut rng = Lcg(4);
+    let poses: Vec<_> = (0..1000).map(|_| arm.fk(&rng.q(&arm))).collect();
+    let mut out = ik::IkSolutions::with_capacity(6, 16);
+    let mut g = c.benchmark_group("ik_three_parallel");
+    g.throughput(Throughput::Elements(poses.len() as u64));
+    g.bench_function("ur5_1000_poses", |b| {
+        b.iter(|| {
+            let mut n = 0;
+            for p in black_box(&poses) {
+                n += ik::ik_into(&robot, p, &[0.0; 6], &mut out).count();
+            }
+            n
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(core, benches, trajectory_benches, ik_benches);
 criterion_main!(core);

@@ -44,8 +44,8 @@ impl Robot {
     /// Validates `model` (origin: its name) and builds what the algorithms precompute.
     ///
     /// # Errors
-    /// As [`Model::validate`]. An arm without an IK solver of its class still builds: its
-    /// solver is [`IkSolver::Unsupported`], whose IK calls say why.
+    /// As [`Model::validate`]. Every valid arm has an IK solver: a closed form where the
+    /// geometry has one, else the numerical one ([`IkSolver::for_model`]).
     pub fn new(model: Model) -> Result<Robot> {
         model.validate(&model.name)?;
         Ok(Robot {

@@ -214,18 +214,28 @@ proptest! {
 }
 
 #[test]
-fn an_arm_outside_every_class_says_why() {
-    let r = arms::test_arm("ur5");
-    let t = fk(&r, &[0.1, -1.0, 1.2, 0.3, 0.4, 0.5]);
-    let (sols, status) = ik(&r, &t);
-    assert!(sols.is_empty());
+fn each_arm_gets_the_solver_of_its_geometry() {
+    // (test arm, class): the UR5 file has three parallel axes, the PUMA on the ceiling is OPW
+    // behind its base frame, the rest fit no closed form
+    for (name, class) in [
+        ("pendulum", "numerical"),
+        ("scara4", "numerical"),
+        ("ur5", "three_parallel"),
+        ("puma_ceiling", "opw"),
+        ("panda", "numerical"),
+        ("snake10", "numerical"),
+    ] {
+        let r = arms::test_arm(name);
+        assert_eq!(r.ik_solver().name(), class, "{name}");
+        let why = cubearm::ik::IkSolver::why_not_closed_form(&r);
+        assert_eq!(why.is_empty(), class != "numerical", "{name}: {why}");
+    }
+    let r = arms::test_arm("panda");
+    let why = cubearm::ik::IkSolver::why_not_closed_form(&r);
     assert!(
-        matches!(&status, IkStatus::Unsupported(s) if s.contains("not of the OPW class")),
-        "{status}"
+        why.contains("not of the OPW class (the closed form is for 6 joints, the arm has 7)"),
+        "{why}"
     );
-    let e = ik_nearest(&r, &t, &[0.0; 6], None).unwrap_err();
-    assert!(matches!(e, Error::Ik(IkStatus::Unsupported(_))), "{e}");
-    assert_eq!(r.ik_solver().name(), "unsupported");
 }
 
 /// Follows a joint-space path through IK, each call's reference the previous solution, and

@@ -116,13 +116,11 @@ fn non_positive_actuator_limit() {
 }
 
 #[test]
-fn geometry_outside_the_closed_form_class_loads_without_ik() {
+fn geometry_outside_the_closed_forms_gets_the_numerical_ik() {
     let t = pc6().replacen("alpha_deg = 180.0", "alpha_deg = 45.0", 1);
     let r = Robot::from_toml(&t, "test.toml").unwrap();
-    let why = match r.ik_solver() {
-        cubearm::ik::IkSolver::Unsupported(why) => why.clone(),
-        other => panic!("expected no solver, got {other:?}"),
-    };
+    assert_eq!(r.ik_solver().name(), "numerical");
+    let why = cubearm::ik::IkSolver::why_not_closed_form(&r);
     assert!(
         why.contains("joint 3 (joint3): alpha must be 0 or 180 deg"),
         "{why}"
@@ -133,13 +131,20 @@ fn geometry_outside_the_closed_form_class_loads_without_ik() {
         1,
     );
     let r = Robot::from_toml(&t, "test.toml").unwrap();
-    let (sols, status) = cubearm::ik::ik(&r, &cubearm::kinematics::fk(&r, &[0.1; 6]));
-    assert!(sols.is_empty());
-    let msg = status.to_string();
+    let why = cubearm::ik::IkSolver::why_not_closed_form(&r);
     assert!(
-        msg.contains("no IK solver for this arm")
-            && msg.contains("joint 5 (joint5): d must be 0 for a spherical wrist"),
-        "{msg}"
+        why.contains("joint 5 (joint5): d must be 0 for a spherical wrist"),
+        "{why}"
+    );
+    // the numerical solver finds the configuration the pose came from (among others)
+    let q = [0.1; 6];
+    let t = cubearm::kinematics::fk(&r, &q);
+    let (sols, status) = cubearm::ik::ik(&r, &t);
+    assert_eq!(status.count(), sols.len(), "{status}");
+    assert!(
+        sols.iter()
+            .any(|s| s.iter().zip(&q).all(|(a, b)| (a - b).abs() < 1e-8)),
+        "{sols:?}"
     );
 }
 

@@ -24,15 +24,19 @@
 //!   (and the reference + pi branch).
 
 mod atan2;
+pub mod numerical;
 mod opw;
 mod opw_geometry;
 mod select;
 mod solutions;
 mod solver;
 mod status;
+mod three_parallel;
 
+pub use numerical::{Chain, NumericalOptions};
 pub use opw::{solve_branches, Branches, WRIST_NEAR, WRIST_TILT};
 pub use opw_geometry::OpwGeometry;
+pub use three_parallel::ThreeParallel;
 pub use select::{flange_target, ik, ik_into, ik_nearest};
 pub use solutions::IkSolutions;
 pub use solver::IkSolver;

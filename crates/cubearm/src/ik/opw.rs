@@ -45,7 +45,7 @@ const SING: f64 = 1e-12;
 /// Wraps an angle to (-pi, pi]. Branch angles are sums of a few atan2 values, so a couple of
 /// subtractions replace a (much slower) `fmod`.
 #[inline]
-fn wrap(x: f64) -> f64 {
+pub(crate) fn wrap(x: f64) -> f64 {
     use std::f64::consts::{PI, TAU};
     let mut y = x;
     while y > PI {

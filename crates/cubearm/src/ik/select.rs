@@ -9,7 +9,7 @@ use arrayvec::ArrayVec;
 use std::f64::consts::{PI, TAU};
 
 /// Tolerance on the joint limits, rad: a solution this close outside is clamped onto the limit.
-const LIMIT_TOL: f64 = 1e-10;
+pub(crate) const LIMIT_TOL: f64 = 1e-10;
 /// Two solutions closer than this (max abs difference, rad) are the same.
 const SAME: f64 = 1e-9;
 
@@ -24,6 +24,15 @@ pub(crate) struct Ranges<const N: usize> {
 }
 
 impl<const N: usize> Ranges<N> {
+    /// No range at all (every value outside): a placeholder until [`Ranges::of`] fills it.
+    pub(crate) fn empty() -> Self {
+        Ranges {
+            lo: [f64::INFINITY; N],
+            hi: [f64::NEG_INFINITY; N],
+            shift: [false; N],
+        }
+    }
+
     /// The ranges of `model`'s first `N` joints (all of them for an `N`-joint arm).
     pub(crate) fn of(model: &Model) -> Self {
         let mut r = Ranges {
@@ -43,16 +52,28 @@ impl<const N: usize> Ranges<N> {
 /// revolute joint that fits its limits (so an arm whose ranges exceed 2 pi can have more
 /// solutions than branches; a continuous joint keeps its raw angle), duplicates dropped, and for
 /// an empty result the joint that the closest raw solution misses. The shared last step of every
-/// IK class; const-generic over the joint count (6 for the OPW class: a runtime-bound loop here
-/// was a fifth of an OPW call).
+/// IK class; const-generic over the joint count (6 for the closed forms: a runtime-bound loop
+/// here was a fifth of an OPW call).
+///
+/// Duplicates are dropped among the raw solutions, before the representations: raw solutions
+/// equal modulo 2 pi (a singular pose's coinciding branches) count once, and the
+/// representations of distinct ones are distinct, so the listed solutions need no pairwise
+/// comparison (a UR5 with +-2 pi limits lists ~226 solutions per pose: comparing those pairwise
+/// took 68 us, merging the 8 raw ones first 1.8 us).
 pub(crate) struct Filter<'r, const N: usize> {
     ranges: &'r Ranges<N>,
-    /// Raw solutions seen.
-    count: usize,
+    /// The distinct raw solutions seen (their count names them in the message).
+    seen: ArrayVec<[f64; N], MAX_RAW>,
+    /// More distinct raw solutions than `seen` holds came: the results are compared pairwise.
+    overflow: bool,
     /// The first raw solutions without a representation, to name the limit they miss should
     /// none fit (measured only then: the distances cost a sixth of an OPW call).
     failed: ArrayVec<[f64; N], 16>,
 }
+
+/// Distinct raw solutions a [`Filter`] merges before listing (the closed forms give at most 8,
+/// the numerical solver at most 32).
+const MAX_RAW: usize = 32;
 
 impl<'r, const N: usize> Filter<'r, N> {
     /// A filter over `ranges` whose results go to `out` (emptied first).
@@ -60,15 +81,24 @@ impl<'r, const N: usize> Filter<'r, N> {
         out.clear();
         Filter {
             ranges,
-            count: 0,
+            seen: ArrayVec::new(),
+            overflow: false,
             failed: ArrayVec::new(),
         }
     }
 
-    /// Adds the representations of one raw solution within the limits to `out`.
+    /// Adds the representations of one raw solution within the limits to `out`, unless it
+    /// equals (modulo 2 pi) one added before. Revolute joints with limits are expected within
+    /// a turn or so of (-pi, pi] (what the solvers return); farther ones are still compared
+    /// modulo 2 pi, only slower.
     #[inline]
     pub(crate) fn add(&mut self, q: &[f64; N], out: &mut IkSolutions) {
-        self.count += 1;
+        if self.seen.iter().any(|s| same_turn(s, q, &self.ranges.shift)) {
+            return;
+        }
+        if self.seen.try_push(*q).is_err() {
+            self.overflow = true;
+        }
         let before = out.len();
         representations(q, self.ranges, out);
         if out.len() == before {
@@ -82,7 +112,9 @@ impl<'r, const N: usize> Filter<'r, N> {
     /// [`IkStatus::Solved`] with the count, or [`IkStatus::OutsideLimits`] naming the joint that
     /// the closest raw solution misses.
     pub(crate) fn finish(self, model: &Model, out: &mut IkSolutions) -> IkStatus {
-        dedupe::<N>(out);
+        if self.overflow {
+            dedupe::<N>(out);
+        }
         if !out.is_empty() {
             return IkStatus::Solved(out.len());
         }
@@ -105,7 +137,7 @@ impl<'r, const N: usize> Filter<'r, N> {
         };
         IkStatus::OutsideLimits(format!(
             "{} solutions, none within the limits; the closest misses joint {} ({}) at {:.3} {unit} by {:.3} {unit} (limits {:.1} to {:.1} {unit})",
-            self.count,
+            self.seen.len(),
             j + 1,
             joint.name,
             v * k,
@@ -121,7 +153,6 @@ impl<'r, const N: usize> Filter<'r, N> {
 ///
 /// # Panics
 /// If a raw solution does not have the model's dof.
-#[allow(dead_code)] // the entry point of the classes to come (three-parallel, numerical)
 pub(crate) fn filter_into<'a>(
     model: &Model,
     raw: impl Iterator<Item = &'a [f64]>,
@@ -139,7 +170,7 @@ pub(crate) fn filter_into<'a>(
 
 /// How far a joint value (any representation of a revolute one when `shift`) is outside
 /// `[lo, hi]`.
-fn distance_to_range(v: f64, lo: f64, hi: f64, shift: bool) -> f64 {
+pub(crate) fn distance_to_range(v: f64, lo: f64, hi: f64, shift: bool) -> f64 {
     let mut best = f64::INFINITY;
     let ks = if shift { -3..=3 } else { 0..=0 };
     for k in ks {
@@ -263,6 +294,28 @@ fn same<const N: usize>(a: &[f64], b: &[f64]) -> bool {
     true
 }
 
+/// Whether two raw solutions are the same, modulo 2 pi in the joints that `shift` (a difference
+/// near 0 or near 2 pi for values within (-pi, pi]); distinct branches differ already in q1
+/// (shoulder), q3 (elbow) or q4 (wrist), so the early exit usually comes at the first or
+/// second joint.
+#[inline]
+fn same_turn<const N: usize>(a: &[f64; N], b: &[f64; N], shift: &[bool; N]) -> bool {
+    for j in 0..N {
+        let mut d = (a[j] - b[j]).abs();
+        if shift[j] {
+            if d > 1.5 * TAU {
+                d -= TAU * (d / TAU).round();
+                d = d.abs();
+            }
+            d = d.min((d - TAU).abs());
+        }
+        if d >= SAME {
+            return false;
+        }
+    }
+    true
+}
+
 fn dedupe<const N: usize>(out: &mut IkSolutions) {
     let mut i = 1;
     while i < out.len() {
@@ -330,6 +383,11 @@ pub fn ik(robot: &Robot, target: &Frame) -> (IkSolutions, IkStatus) {
 /// `sum_j w_j (q_j - q_ref_j)^2` (`weights = None`: all 1). A continuous joint's angle is
 /// returned in the representation nearest its reference.
 ///
+/// For an arm of the numerical class it is the solution the search reaches from `q_ref` (in
+/// practice the nearest when `q_ref` is near, e.g. the previous point of a path; the weights
+/// are then not used), else the one from the first start that converges (see
+/// [`super::numerical::nearest_into`]).
+///
 /// # Errors
 /// [`Error::Ik`] with the reason when there is no valid solution; [`Error::Input`] for a
 /// non-finite reference, negative weights, or a `q_ref` or `weights` of the wrong length.
@@ -362,6 +420,15 @@ pub fn ik_nearest(
             )));
         }
         w[..n].copy_from_slice(given);
+    }
+    if let super::IkSolver::Numerical(opts) = robot.ik_solver() {
+        // the solution reached from q_ref (the previous point of a path: the nearest), else
+        // from the first start that converges; a redundant arm has a continuum of solutions,
+        // so listing a few and picking among them would cost 8 searches for no better answer
+        let flange = flange_target(robot, target);
+        let mut q: JointVec = q_ref.iter().copied().collect();
+        super::numerical::nearest_into(robot.model(), &flange, q_ref, opts, &mut q)?;
+        return Ok(q);
     }
     let mut sols = IkSolutions::with_capacity(n, 8);
     let status = ik_into(robot, target, q_ref, &mut sols);

@@ -115,6 +115,26 @@ impl IkSolutions {
     }
 }
 
+impl IkSolutions {
+    /// Orders the solutions by `sum_j (q_j - q_ref_j)^2`, nearest first (insertion sort: a few
+    /// dozen rows at most, and no allocation).
+    ///
+    /// # Panics
+    /// If `q_ref` is shorter than `dof()`.
+    pub fn sort_by_distance(&mut self, q_ref: &[f64]) {
+        let d = self.dof;
+        let dist = |q: &[f64]| (0..d).map(|j| (q[j] - q_ref[j]).powi(2)).sum::<f64>();
+        for i in 1..self.len {
+            let mut k = i;
+            while k > 0 && dist(self.get(k)) < dist(self.get(k - 1)) {
+                let (head, tail) = self.q.split_at_mut(k * d);
+                head[(k - 1) * d..].swap_with_slice(&mut tail[..d]);
+                k -= 1;
+            }
+        }
+    }
+}
+
 impl<'a> IntoIterator for &'a IkSolutions {
     type Item = &'a [f64];
     type IntoIter = std::slice::ChunksExact<'a, f64>;
@@ -139,5 +159,15 @@ mod tests {
         assert_eq!(s.get(1), &[3.0, 3.1, 3.2]);
         s.swap_remove(2);
         assert_eq!(s.as_flat(), &[0.0, 0.1, 0.2, 3.0, 3.1, 3.2]);
+    }
+
+    #[test]
+    fn sort_by_distance_puts_the_nearest_first() {
+        let mut s = IkSolutions::new(2);
+        for v in [[3.0, 0.0], [-1.0, 0.5], [0.2, 0.1], [2.0, -2.0]] {
+            s.push(&v);
+        }
+        s.sort_by_distance(&[0.0, 0.0]);
+        assert_eq!(s.as_flat(), &[0.2, 0.1, -1.0, 0.5, 2.0, -2.0, 3.0, 0.0]);
     }
 }

@@ -1,8 +1,9 @@
 //! The IK dispatch: the solver of an arm's class, recognised from its geometry.
 
+use super::numerical::{self, NumericalOptions};
 use super::opw::{solve_branches, Unreachable};
-use super::select::Filter;
-use super::{IkSolutions, IkStatus, OpwGeometry};
+use super::select::{filter_into, Filter};
+use super::{IkSolutions, IkStatus, OpwGeometry, ThreeParallel};
 use crate::model::{Frame, Model};
 
 /// The IK solver of one arm, chosen by [`IkSolver::for_model`] from the geometry (never the
@@ -17,32 +18,65 @@ pub enum IkSolver {
     /// The OPW closed form (`opw.rs`): 6 revolute joints, joint 2 perpendicular to joint 1, joint
     /// 3 parallel to joint 2, a spherical wrist; up to 8 solutions.
     Opw(OpwGeometry),
-    /// No solver of the arm's class yet; the text says why the arm fits none.
+    /// The three-parallel-axes closed form (`three_parallel.rs`): 6 revolute joints, joints 2-4
+    /// parallel, joints 5 and 6 perpendicular and meeting (the UR family); up to 8 solutions.
+    ThreeParallel(ThreeParallel),
+    /// The numerical solver (`numerical/`) for every other arm, redundant ones included:
+    /// distinct solutions from deterministic restarts, nearest to `q_ref` first.
+    Numerical(NumericalOptions),
+    /// No solver for the arm; the text says why. (Every valid model has at least the
+    /// numerical one; this variant remains for callers that build a solver by hand.)
     Unsupported(String),
 }
 
 impl IkSolver {
     /// The solver of `model`'s class: the first class whose recogniser accepts the geometry,
     /// else [`IkSolver::Unsupported`] with each recogniser's reason.
+    ///
+    /// Tried in order: OPW, three parallel axes, then the numerical solver for everything else.
+    ///
+    /// # Example
+    /// ```
+    /// use cubearm::{ik::IkSolver, Robot};
+    /// assert_eq!(IkSolver::for_model(&Robot::powercube6()).name(), "opw");
+    /// ```
     pub fn for_model(model: &Model) -> IkSolver {
-        match OpwGeometry::from_model(model) {
-            Ok(g) => IkSolver::Opw(g),
-            Err((joint, why)) => {
-                let at = joint.map_or(String::new(), |j| {
-                    format!("joint {} ({}): ", j + 1, model.joints[j].name)
-                });
-                IkSolver::Unsupported(format!(
-                    "the arm is not of the OPW class ({at}{why}); \
-                     no other IK class is available yet"
-                ))
-            }
+        if let Ok(g) = OpwGeometry::from_model(model) {
+            return IkSolver::Opw(g);
+        }
+        if let Ok(g) = ThreeParallel::from_model(model) {
+            return IkSolver::ThreeParallel(g);
+        }
+        IkSolver::Numerical(NumericalOptions::default())
+    }
+
+    /// Why `model` is of no closed-form class: each recogniser's reason, naming the joint
+    /// (empty when one accepts it).
+    pub fn why_not_closed_form(model: &Model) -> String {
+        let at = |joint: Option<usize>| {
+            joint.map_or(String::new(), |j| {
+                format!("joint {} ({}): ", j + 1, model.joints[j].name)
+            })
+        };
+        match (
+            OpwGeometry::from_model(model),
+            ThreeParallel::from_model(model),
+        ) {
+            (Err((j1, w1)), Err((j2, w2))) => format!(
+                "not of the OPW class ({}{w1}); not of the three-parallel-axes class ({}{w2})",
+                at(j1),
+                at(j2)
+            ),
+            _ => String::new(),
         }
     }
 
-    /// The class as one word: `opw`, `unsupported`.
+    /// The class as one word: `opw`, `three_parallel`, `numerical`, `unsupported`.
     pub fn name(&self) -> &'static str {
         match self {
             IkSolver::Opw(_) => "opw",
+            IkSolver::ThreeParallel(_) => "three_parallel",
+            IkSolver::Numerical(_) => "numerical",
             IkSolver::Unsupported(_) => "unsupported",
         }
     }
@@ -54,7 +88,8 @@ impl IkSolver {
     /// # Arguments
     /// * `model` - the arm the solver was built for (its geometry and limits are the solver's,
     ///   taken from that model; this one names the joints in messages).
-    /// * `q_ref` - reference joint values (model's dof): the free values at singular poses.
+    /// * `q_ref` - reference joint values (model's dof): the free values at singular poses
+    ///   (closed forms), the first start and the order of the solutions (numerical).
     ///
     /// # Returns
     /// The [`IkStatus`]: the count, or why there is no solution.
@@ -85,6 +120,21 @@ impl IkSolver {
                     f.add(q, out);
                 }
                 f.finish(model, out)
+            }
+            IkSolver::ThreeParallel(g) => g.solve_into(model, flange, q_ref, out),
+            IkSolver::Numerical(opts) => {
+                let mut found = numerical::Found::new();
+                match numerical::search(model, flange, q_ref, opts, &mut found) {
+                    Ok(Ok(())) => {
+                        // every representation within the limits, nearest to q_ref first
+                        let status = filter_into(model, found.iter(model.dof()), out);
+                        out.sort_by_distance(q_ref);
+                        status
+                    }
+                    Ok(Err(status)) => status,
+                    // only non-finite inputs get here (the lengths are checked by the caller)
+                    Err(e) => IkStatus::NotConverged(format!("no search: {e}")),
+                }
             }
             IkSolver::Unsupported(why) => IkStatus::Unsupported(why.clone()),
         }

@@ -10,19 +10,26 @@ pub enum IkStatus {
     /// No joint values reach the pose; the text says how far off it is.
     OutOfReach(String),
     /// Solutions exist, but every one is outside the joint limits; the text names the joints.
+    /// (The numerical solver cannot prove "every": it says so when no start converged within
+    /// the limits while one did without them.)
     OutsideLimits(String),
     /// The arm has no IK solver of its class yet; the text says why its geometry fits none.
     Unsupported(String),
+    /// The numerical solver reached the pose from no start; the text gives the smallest
+    /// residual it came to (the pose may still be reachable: a numerical search proves nothing).
+    NotConverged(String),
 }
 
 impl IkStatus {
-    /// The reason as one word: `solved`, `out_of_reach`, `outside_limits`, `unsupported`.
+    /// The reason as one word: `solved`, `out_of_reach`, `outside_limits`, `unsupported`,
+    /// `not_converged`.
     pub fn reason(&self) -> &'static str {
         match self {
             IkStatus::Solved(_) => "solved",
             IkStatus::OutOfReach(_) => "out_of_reach",
             IkStatus::OutsideLimits(_) => "outside_limits",
             IkStatus::Unsupported(_) => "unsupported",
+            IkStatus::NotConverged(_) => "not_converged",
         }
     }
 
@@ -42,6 +49,7 @@ impl fmt::Display for IkStatus {
             IkStatus::OutOfReach(s) => write!(f, "out of reach: {s}"),
             IkStatus::OutsideLimits(s) => write!(f, "outside joint limits: {s}"),
             IkStatus::Unsupported(s) => write!(f, "no IK solver for this arm: {s}"),
+            IkStatus::NotConverged(s) => write!(f, "did not converge: {s}"),
         }
     }
 }
