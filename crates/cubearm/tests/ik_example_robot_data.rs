@@ -34,7 +34,7 @@ const ARMS: &[(&str, &str, usize, &str)] = &[
         "kinova_description/robots/kinova.urdf",
         "j2s6s200_end_effector",
         6,
-        "numerical",
+        "opw",
     ),
     ("z1_description/urdf/z1.urdf", "link06", 6, "three_parallel"),
     ("z1_description/urdf/z1.urdf", "gripperMover", 7, "numerical"),
