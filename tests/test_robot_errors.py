@@ -420,14 +420,21 @@ def test_geometry_outside_the_ik_class(joint, key, value, unit, needle):
     assert st.reason == "solved" and st.ok and st.count == len(sols) >= 1
     for s in sols:
         assert np.abs(r.fk(s) - T).max() < 1e-9
+    # from nearby: a solution (a_2 = 0 makes joints 2 and 3 coaxial: a continuum); from the
+    # configuration itself: that configuration
     near = r.ik_nearest(T, q + 0.01)
-    assert np.abs(near - q).max() < 1e-6 and np.abs(r.fk(near) - T).max() < 1e-9
+    assert np.abs(r.fk(near) - T).max() < 1e-9
+    assert np.abs(r.ik_nearest(T, q) - q).max() < 1e-12
     assert r.rnea(q, Z, Z).shape == (6,) and isinstance(r.collides(q), bool)
 
 
 def test_forearm_on_the_elbow_axis():
     r = cubearm.Robot.from_toml(set_joint_key(PC6, 3, "d", "0.0"), "elbow.toml")
-    assert "joint 4 (joint4): a_3 and d_4 are both zero" in r.ik_status(np.eye(4)).message
+    assert r.ik_class == "numerical"
+    assert "joint 4 (joint4): a_3 and d_4 are both zero" in r.ik_no_closed_form
+    # a pose inside the base, within the reach bound: the search says how close it came
+    st = r.ik_status(np.eye(4))
+    assert st.reason == "not_converged" and "the closest came to" in st.message, st.message
 
 
 def test_from_file_missing(tmp_path):
