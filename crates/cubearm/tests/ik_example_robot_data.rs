@@ -14,22 +14,42 @@ use urdf_common::example_robot_data;
 
 /// (file, tip link, joints, the class expected): the 6- and 7-joint arms.
 const ARMS: &[(&str, &str, usize, &str)] = &[
-    ("ur_description/urdf/ur3_robot.urdf", "tool0", 6, "three_parallel"),
-    ("ur_description/urdf/ur5_robot.urdf", "tool0", 6, "three_parallel"),
+    (
+        "ur_description/urdf/ur3_robot.urdf",
+        "tool0",
+        6,
+        "three_parallel",
+    ),
+    (
+        "ur_description/urdf/ur5_robot.urdf",
+        "tool0",
+        6,
+        "three_parallel",
+    ),
     (
         "ur_description/urdf/ur5_joint_limited_robot.urdf",
         "tool0",
         6,
         "three_parallel",
     ),
-    ("ur_description/urdf/ur10_robot.urdf", "tool0", 6, "three_parallel"),
+    (
+        "ur_description/urdf/ur10_robot.urdf",
+        "tool0",
+        6,
+        "three_parallel",
+    ),
     (
         "panda_description/urdf/panda.urdf",
         "panda_hand_tcp",
         7,
         "numerical",
     ),
-    ("xarm_description/urdf/xarm7.urdf", "link_eef", 7, "numerical"),
+    (
+        "xarm_description/urdf/xarm7.urdf",
+        "link_eef",
+        7,
+        "numerical",
+    ),
     (
         "kinova_description/robots/kinova.urdf",
         "j2s6s200_end_effector",
@@ -37,7 +57,12 @@ const ARMS: &[(&str, &str, usize, &str)] = &[
         "opw",
     ),
     ("z1_description/urdf/z1.urdf", "link06", 6, "three_parallel"),
-    ("z1_description/urdf/z1.urdf", "gripperMover", 7, "numerical"),
+    (
+        "z1_description/urdf/z1.urdf",
+        "gripperMover",
+        7,
+        "numerical",
+    ),
     ("so_arm_description/urdf/so100.urdf", "jaw", 6, "numerical"),
 ];
 

@@ -74,7 +74,11 @@ fn success_rate_through_the_robot() {
             }
         }
         eprintln!("{} through Robot: {solved} of {n} solved", c.name);
-        assert!(solved as f64 >= 0.995 * n as f64, "{}: {solved} of {n}", c.name);
+        assert!(
+            solved as f64 >= 0.995 * n as f64,
+            "{}: {solved} of {n}",
+            c.name
+        );
     }
 }
 
@@ -300,7 +304,10 @@ fn bad_input_is_an_error_naming_it() {
     let opts = NumericalOptions::default();
     let msg = |e: Error| e.to_string();
     let e = numerical::solve_into(&c, &t, &[0.0; 6], &opts, &mut sols).unwrap_err();
-    assert!(msg(e.clone()).contains("q_ref: expected 7 joint values, got 6"), "{e}");
+    assert!(
+        msg(e.clone()).contains("q_ref: expected 7 joint values, got 6"),
+        "{e}"
+    );
     let mut bad = middle(&c);
     bad[2] = f64::NAN;
     let e = numerical::solve_into(&c, &t, &bad, &opts, &mut sols).unwrap_err();

@@ -2,7 +2,9 @@
 //! geometries of the class (proptest), the recogniser, singular and unreachable poses.
 mod ik_common;
 
-use cubearm::ik::{ik_into, ik_nearest, IkSolutions, IkStatus, ThreeParallel, WRIST_NEAR, WRIST_TILT};
+use cubearm::ik::{
+    ik_into, ik_nearest, IkSolutions, IkStatus, ThreeParallel, WRIST_NEAR, WRIST_TILT,
+};
 use cubearm::kinematics::Frame;
 use cubearm::model::MdhRow;
 use cubearm::Robot;
@@ -139,10 +141,7 @@ fn wrist_singularity_keeps_reference_q6() {
         let t = c.fk(&q);
         let (sols, st) = solve(&r, &t, &q_ref);
         assert!(matches!(st, IkStatus::Solved(_)), "{st}");
-        let singular: Vec<_> = sols
-            .iter()
-            .filter(|s| s[4].sin().abs() < 1e-9)
-            .collect();
+        let singular: Vec<_> = sols.iter().filter(|s| s[4].sin().abs() < 1e-9).collect();
         // one wrist (the flipped one coincides) for each of the two elbows; q5 = pi also as -pi
         let turns = if q5 == PI { 2 } else { 1 };
         assert_eq!(singular.len(), 2 * turns, "q5 = {q5}: {sols:?}");
@@ -224,13 +223,27 @@ fn angles_stay_continuous_through_and_near_the_wrist_singularity() {
             (0..n)
                 .map(|k| {
                     let s = s(k);
-                    [lerp(0.2, 0.3, s), -0.8, 1.1, lerp(0.5, 0.9, s), 0.01 * (1.0 - 2.0 * s), lerp(-0.3, 0.1, s)]
+                    [
+                        lerp(0.2, 0.3, s),
+                        -0.8,
+                        1.1,
+                        lerp(0.5, 0.9, s),
+                        0.01 * (1.0 - 2.0 * s),
+                        lerp(-0.3, 0.1, s),
+                    ]
                 })
                 .collect(),
             (0..n)
                 .map(|k| {
                     let x = 2.0 * s(k) - 1.0;
-                    [0.25, -0.7, 1.0, lerp(-0.4, 0.6, s(k)), 1e-9 + 1e-3 * x * x, lerp(0.6, -0.2, s(k))]
+                    [
+                        0.25,
+                        -0.7,
+                        1.0,
+                        lerp(-0.4, 0.6, s(k)),
+                        1e-9 + 1e-3 * x * x,
+                        lerp(0.6, -0.2, s(k)),
+                    ]
                 })
                 .collect(),
         ]
@@ -239,8 +252,14 @@ fn angles_stay_continuous_through_and_near_the_wrist_singularity() {
     eprintln!("largest steps (coarse, error), (fine, error): {coarse:?} {fine:?}");
     for (k, name) in ["through", "near"].iter().enumerate() {
         let ((a, ea), (b, eb)) = (coarse[k], fine[k]);
-        assert!(a < 2.5e-3, "{name}: a step of {a} rad between consecutive solutions");
-        assert!(b < 0.6 * a, "{name}: {b} at twice the samples against {a}: not continuous");
+        assert!(
+            a < 2.5e-3,
+            "{name}: a step of {a} rad between consecutive solutions"
+        );
+        assert!(
+            b < 0.6 * a,
+            "{name}: {b} at twice the samples against {a}: not continuous"
+        );
         assert!(ea.max(eb) < 1.5e-9, "{name}: pose error {}", ea.max(eb));
     }
 }

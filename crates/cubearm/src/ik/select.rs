@@ -93,7 +93,11 @@ impl<'r, const N: usize> Filter<'r, N> {
     /// modulo 2 pi, only slower.
     #[inline]
     pub(crate) fn add(&mut self, q: &[f64; N], out: &mut IkSolutions) {
-        if self.seen.iter().any(|s| same_turn(s, q, &self.ranges.shift)) {
+        if self
+            .seen
+            .iter()
+            .any(|s| same_turn(s, q, &self.ranges.shift))
+        {
             return;
         }
         if self.seen.try_push(*q).is_err() {

@@ -31,7 +31,6 @@ use std::f64::consts::PI;
 /// Joints of a three-parallel-axes arm.
 const DOF: usize = 6;
 
-
 /// Exactly singular shoulder or elbow.
 const SING: f64 = 1e-12;
 

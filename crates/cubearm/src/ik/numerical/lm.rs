@@ -254,6 +254,12 @@ impl<C: Chain + ?Sized> Descent<'_, C> {
     }
 }
 
+/// `x` clamped onto `[lo, hi]` (no panic, unlike `f64::clamp`, should a bound be NaN).
+#[inline]
+fn clamp(x: f64, lo: f64, hi: f64) -> f64 {
+    x.max(lo).min(hi)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -282,10 +288,4 @@ mod tests {
             }
         }
     }
-}
-
-/// `x` clamped onto `[lo, hi]` (no panic, unlike `f64::clamp`, should a bound be NaN).
-#[inline]
-fn clamp(x: f64, lo: f64, hi: f64) -> f64 {
-    x.max(lo).min(hi)
 }

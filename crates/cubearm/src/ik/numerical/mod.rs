@@ -31,9 +31,9 @@ use super::{IkSolutions, IkStatus};
 use crate::error::{Error, Result};
 use crate::model::{Frame, MAX_DOF};
 use lm::{Descent, Scratch};
-use std::f64::consts::TAU;
 use nalgebra::{Vector3, Vector6};
 use seeds::Seeds;
+use std::f64::consts::TAU;
 
 /// What the numerical solver needs of an arm.
 ///
