@@ -145,7 +145,8 @@ def choose_solution(robot: Robot, target: Target, index: int, previous: Array, e
         st = robot.ik_status(target.T)
         assert not isinstance(st, list)
         reason = "unreachable" if st.reason == "out_of_reach" else st.reason
-        what = "is unreachable" if reason == "unreachable" else "has no solution within the joint limits"
+        what = {"unreachable": "is unreachable", "not_converged": "was not reached by the numerical IK"}.get(
+            reason, "has no solution within the joint limits")
         raise TargetError(f"{label} {what}: {st.message}", target=index, name=target.name, reason=reason,
                           pairs=[], solutions=sols)
     free = ~np.asarray(robot.collides(sols, env, margin), dtype=bool)
