@@ -21,6 +21,9 @@ pub(crate) struct Ranges<const N: usize> {
     hi: [f64; N],
     /// Whether `2 pi` shifts apply (revolute joints with limits).
     shift: [bool; N],
+    /// Whether some shifting joint's range is wider than a turn, so that one raw solution can
+    /// have many representations (see [`Filter`]).
+    wide: bool,
 }
 
 impl<const N: usize> Ranges<N> {
@@ -30,6 +33,7 @@ impl<const N: usize> Ranges<N> {
             lo: [f64::INFINITY; N],
             hi: [f64::NEG_INFINITY; N],
             shift: [false; N],
+            wide: false,
         }
     }
 
@@ -39,10 +43,12 @@ impl<const N: usize> Ranges<N> {
             lo: [0.0; N],
             hi: [0.0; N],
             shift: [false; N],
+            wide: false,
         };
         for (j, joint) in model.joints[..N].iter().enumerate() {
             (r.lo[j], r.hi[j]) = (joint.limits.q_min, joint.limits.q_max);
             r.shift[j] = joint.kind == JointKind::Revolute && !joint.limits.is_continuous();
+            r.wide |= r.shift[j] && r.hi[j] - r.lo[j] > TAU + 4.0 * LIMIT_TOL;
         }
         r
     }
@@ -55,24 +61,26 @@ impl<const N: usize> Ranges<N> {
 /// IK class; const-generic over the joint count (6 for the closed forms: a runtime-bound loop
 /// here was a fifth of an OPW call).
 ///
-/// Duplicates are dropped among the raw solutions, before the representations: raw solutions
-/// equal modulo 2 pi (a singular pose's coinciding branches) count once, and the
-/// representations of distinct ones are distinct, so the listed solutions need no pairwise
-/// comparison (a UR5 with +-2 pi limits lists ~226 solutions per pose: comparing those pairwise
-/// took 68 us, merging the 8 raw ones first 1.8 us).
+/// Duplicates: with every range at most a turn wide a raw solution has one representation (two
+/// at a limit of a [-pi, pi] range), and the few listed solutions are compared pairwise at the
+/// end. Where a range is wider, raw solutions of a batch equal modulo 2 pi (a singular pose's
+/// coinciding branches) count once before the listing instead, and the representations of
+/// distinct ones are distinct, so the listed solutions need no pairwise comparison (a UR5 with
+/// +-2 pi limits lists ~226 solutions per pose: comparing those pairwise took 68 us, merging the
+/// 8 raw ones first 1.8 us; on the paper's arm the merge would cost 7% of an OPW call).
 pub(crate) struct Filter<'r, const N: usize> {
     ranges: &'r Ranges<N>,
-    /// The distinct raw solutions seen (their count names them in the message).
-    seen: ArrayVec<[f64; N], MAX_RAW>,
-    /// More distinct raw solutions than `seen` holds came: the results are compared pairwise.
-    overflow: bool,
+    /// Distinct raw solutions seen (the message counts them).
+    count: usize,
+    /// Calls of [`Filter::add_all`]: raw solutions are merged within one call only, so after
+    /// several the results are compared pairwise.
+    batches: usize,
     /// The first raw solutions without a representation, to name the limit they miss should
     /// none fit (measured only then: the distances cost a sixth of an OPW call).
     failed: ArrayVec<[f64; N], 16>,
 }
 
-/// Distinct raw solutions a [`Filter`] merges before listing (the closed forms give at most 8,
-/// the numerical solver at most 32).
+/// Raw solutions [`filter_into`] merges in one batch (the numerical solver gives at most 32).
 const MAX_RAW: usize = 32;
 
 impl<'r, const N: usize> Filter<'r, N> {
@@ -81,32 +89,30 @@ impl<'r, const N: usize> Filter<'r, N> {
         out.clear();
         Filter {
             ranges,
-            seen: ArrayVec::new(),
-            overflow: false,
+            count: 0,
+            batches: 0,
             failed: ArrayVec::new(),
         }
     }
 
-    /// Adds the representations of one raw solution within the limits to `out`, unless it
-    /// equals (modulo 2 pi) one added before. Revolute joints with limits are expected within
-    /// a turn or so of (-pi, pi] (what the solvers return); farther ones are still compared
-    /// modulo 2 pi, only slower.
-    #[inline]
-    pub(crate) fn add(&mut self, q: &[f64; N], out: &mut IkSolutions) {
-        if self
-            .seen
-            .iter()
-            .any(|s| same_turn(s, q, &self.ranges.shift))
-        {
-            return;
-        }
-        if self.seen.try_push(*q).is_err() {
-            self.overflow = true;
-        }
-        let before = out.len();
-        representations(q, self.ranges, out);
-        if out.len() == before {
-            let _ = self.failed.try_push(*q);
+    /// Adds the representations within the limits of each raw solution to `out`, but of none
+    /// equal (modulo 2 pi) to one before it in `raw`. Revolute joints with limits are expected
+    /// within a turn or so of (-pi, pi] (what the solvers return); farther ones are still
+    /// compared modulo 2 pi, only slower.
+    #[inline(always)]
+    pub(crate) fn add_all(&mut self, raw: &[[f64; N]], out: &mut IkSolutions) {
+        self.batches += 1;
+        let wide = self.ranges.wide;
+        for (i, q) in raw.iter().enumerate() {
+            if wide && raw[..i].iter().any(|p| same_turn(p, q, &self.ranges.shift)) {
+                continue;
+            }
+            self.count += 1;
+            let before = out.len();
+            representations(q, self.ranges, out);
+            if out.len() == before {
+                let _ = self.failed.try_push(*q);
+            }
         }
     }
 
@@ -116,7 +122,7 @@ impl<'r, const N: usize> Filter<'r, N> {
     /// [`IkStatus::Solved`] with the count, or [`IkStatus::OutsideLimits`] naming the joint that
     /// the closest raw solution misses.
     pub(crate) fn finish(self, model: &Model, out: &mut IkSolutions) -> IkStatus {
-        if self.overflow {
+        if !self.ranges.wide || self.batches > 1 {
             dedupe::<N>(out);
         }
         if !out.is_empty() {
@@ -141,7 +147,7 @@ impl<'r, const N: usize> Filter<'r, N> {
         };
         IkStatus::OutsideLimits(format!(
             "{} solutions, none within the limits; the closest misses joint {} ({}) at {:.3} {unit} by {:.3} {unit} (limits {:.1} to {:.1} {unit})",
-            self.seen.len(),
+            self.count,
             j + 1,
             joint.name,
             v * k,
@@ -165,8 +171,18 @@ pub(crate) fn filter_into<'a>(
     with_dof!(model.dof(), N => {
         let ranges = Ranges::<N>::of(model);
         let mut f = Filter::new(&ranges, out);
+        let mut batch = [[0.0; N]; MAX_RAW];
+        let mut n = 0;
         for q in raw {
-            f.add(q.try_into().expect("a raw solution of the model's dof"), out);
+            batch[n] = q.try_into().expect("a raw solution of the model's dof");
+            n += 1;
+            if n == MAX_RAW {
+                f.add_all(&batch, out);
+                n = 0;
+            }
+        }
+        if n > 0 || f.batches == 0 {
+            f.add_all(&batch[..n], out);
         }
         f.finish(model, out)
     })
@@ -193,7 +209,7 @@ pub(crate) fn distance_to_range(v: f64, lo: f64, hi: f64, shift: bool) -> f64 {
 
 /// Pushes every combination of 2 pi shifts of `raw` that lies within the limits (joints without
 /// `shift` are kept as they are if within their limits).
-#[inline]
+#[inline(always)]
 fn representations<const N: usize>(raw: &[f64; N], r: &Ranges<N>, out: &mut IkSolutions) {
     let (lo, hi, shift) = (&r.lo, &r.hi, &r.shift);
     // Common case first: one shift per joint (every range of the paper's arm is at most 2 pi
@@ -302,20 +318,24 @@ fn same<const N: usize>(a: &[f64], b: &[f64]) -> bool {
 /// near 0 or near 2 pi for values within (-pi, pi]); distinct branches differ already in q1
 /// (shoulder), q3 (elbow) or q4 (wrist), so the early exit usually comes at the first or
 /// second joint.
-#[inline]
+#[inline(always)]
 fn same_turn<const N: usize>(a: &[f64; N], b: &[f64; N], shift: &[bool; N]) -> bool {
     for j in 0..N {
-        let mut d = (a[j] - b[j]).abs();
-        if shift[j] {
-            if d > 1.5 * TAU {
-                d -= TAU * (d / TAU).round();
-                d = d.abs();
+        let d = (a[j] - b[j]).abs();
+        if d < SAME {
+            continue;
+        }
+        if shift[j] && d > PI {
+            // the distance to the nearest whole turn (one step for values within (-pi, pi])
+            let mut e = d;
+            while e > PI {
+                e -= TAU;
             }
-            d = d.min((d - TAU).abs());
+            if e.abs() < SAME {
+                continue;
+            }
         }
-        if d >= SAME {
-            return false;
-        }
+        return false;
     }
     true
 }

@@ -116,9 +116,7 @@ impl IkSolver {
                     });
                 }
                 let mut f = Filter::new(&g.ranges, out);
-                for q in &b.q[..b.len] {
-                    f.add(q, out);
-                }
+                f.add_all(&b.q[..b.len], out);
                 f.finish(model, out)
             }
             IkSolver::ThreeParallel(g) => g.solve_into(model, flange, q_ref, out),

@@ -276,9 +276,7 @@ impl ThreeParallel {
             });
         }
         let mut f = Filter::new(&self.ranges, out);
-        for q in &b.q[..b.len] {
-            f.add(q, out);
-        }
+        f.add_all(&b.q[..b.len], out);
         f.finish(model, out)
     }
 
