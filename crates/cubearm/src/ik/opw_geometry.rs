@@ -58,26 +58,33 @@ fn rot_x(s: f64, c: f64) -> Matrix3<f64> {
     Matrix3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c)
 }
 
+/// The first test of both 6-joint closed forms: six joints, all revolute; else which joint
+/// (0-based, if one) breaks it and how.
+pub(crate) fn six_revolute_joints(model: &Model) -> Result<(), (Option<usize>, String)> {
+    let joints = &model.joints;
+    if joints.len() != OPW_DOF {
+        return Err((
+            None,
+            format!(
+                "the closed form is for 6 joints, the arm has {}",
+                joints.len()
+            ),
+        ));
+    }
+    if let Some(i) = joints.iter().position(|j| j.kind != JointKind::Revolute) {
+        return Err((
+            Some(i),
+            "the closed form needs revolute joints, this one is prismatic".into(),
+        ));
+    }
+    Ok(())
+}
+
 impl OpwGeometry {
     /// Recognises the class from the geometry (never from a name) and derives the constants,
     /// or says which joint breaks the class and how (its 0-based index, if one does).
     pub fn from_model(model: &Model) -> Result<Self, (Option<usize>, String)> {
-        let joints = &model.joints;
-        if joints.len() != OPW_DOF {
-            return Err((
-                None,
-                format!(
-                    "the closed form is for 6 joints, the arm has {}",
-                    joints.len()
-                ),
-            ));
-        }
-        if let Some(i) = joints.iter().position(|j| j.kind != JointKind::Revolute) {
-            return Err((
-                Some(i),
-                "the closed form needs revolute joints, this one is prismatic".into(),
-            ));
-        }
+        six_revolute_joints(model)?;
         Self::from_rows(model).map_err(|(i, m)| (Some(i), m))
     }
 

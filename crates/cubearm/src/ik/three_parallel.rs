@@ -22,9 +22,10 @@
 
 use super::atan2::atan2;
 use super::opw::{wrap, WRIST_NEAR, WRIST_TILT};
+use super::opw_geometry::six_revolute_joints;
 use super::select::{Filter, Ranges};
 use super::{IkSolutions, IkStatus};
-use crate::model::{Frame, JointKind, MdhRow, Model};
+use crate::model::{Frame, MdhRow, Model};
 use nalgebra::{Matrix3, Vector3};
 use std::f64::consts::PI;
 
@@ -130,22 +131,8 @@ impl ThreeParallel {
     /// assert_eq!(ThreeParallel::from_model(&arm(&bent)).unwrap_err().0, Some(3));
     /// ```
     pub fn from_model(model: &Model) -> Result<Self, (Option<usize>, String)> {
+        six_revolute_joints(model)?;
         let joints = &model.joints;
-        if joints.len() != DOF {
-            return Err((
-                None,
-                format!(
-                    "the closed form is for 6 joints, the arm has {}",
-                    joints.len()
-                ),
-            ));
-        }
-        if let Some(i) = joints.iter().position(|j| j.kind != JointKind::Revolute) {
-            return Err((
-                Some(i),
-                "the closed form needs revolute joints, this one is prismatic".into(),
-            ));
-        }
         let rows: [MdhRow; DOF] = std::array::from_fn(|i| joints[i].mdh);
         let mut g = Self::from_rows(&rows).map_err(|(i, m)| (Some(i), m))?;
         g.ranges = Ranges::of(model);
