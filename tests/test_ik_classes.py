@@ -4,7 +4,10 @@ rtb's own numerical IK from many starts) and the Panda's numerical solver (round
 reachable poses, success counted). The robots are built from rtb's own DH tables."""
 
 import numpy as np
+import pytest
 import roboticstoolbox as rtb
+from _robot_data import urdf
+from test_urdf_pinocchio import ARMS
 
 import cubearm
 
@@ -119,3 +122,28 @@ def test_panda_numerical_round_trips_through_robot():
     assert np.all(np.diff(d) >= -1e-15)
     for s in sols:
         assert np.abs(p.fkine(s).A - T).max() < 1e-9
+
+
+@pytest.mark.parametrize("arm", ARMS, ids=[a.id for a in ARMS])
+def test_every_example_robot_data_arm_round_trips(arm):
+    """IK round trips through Robot.from_urdf on every arm that test_urdf_pinocchio checks
+    against Pinocchio (FK there to 1e-9, so cubearm's FK is the oracle here): the class from the
+    geometry, ik_nearest from the middle of the joint box, success counted."""
+    kw = {"tip_link": arm.tip, "skip_missing_meshes": True}
+    if arm.base:
+        kw["base_link"] = arm.base
+    r = cubearm.Robot.from_urdf(urdf(arm.rel), **kw)
+    assert r.dof == arm.dof
+    lo = np.where(np.isfinite(r.q_min), r.q_min, -np.pi)
+    hi = np.where(np.isfinite(r.q_max), r.q_max, np.pi)
+    rng = np.random.default_rng(1)
+    n, solved = 200, 0
+    for _ in range(n):
+        T = r.fk(lo + rng.random(r.dof) * (hi - lo))
+        try:
+            s = r.ik_nearest(T, 0.5 * (lo + hi))
+        except cubearm.IkError:
+            continue
+        assert np.abs(r.fk(s) - T).max() < 1e-9 and np.all(s >= r.q_min) and np.all(s <= r.q_max)
+        solved += 1
+    assert solved >= 0.995 * n, (r.ik_class, solved)
