@@ -176,3 +176,30 @@ def test_fk_of_arms_with_other_joint_counts_and_a_slide() -> None:
         assert d["joint_units"] == ["m" if k == "prismatic" else "deg" for k in r.joint_kinds]
     p = run("fk", "--robot", str(robots / "panda.toml"), "0", "0", "0")
     assert p.returncode == 2 and "expected 7 joint values (one per joint of panda), got 3" in p.stderr
+
+
+def test_demo_runs_an_imported_urdf_arm_with_its_cartesian_task(tmp_path: Path) -> None:
+    """``cubearm demo --robot UR5.urdf --tip tool0 --task examples/ur5_pick_place.toml`` (issue 12
+    item 9): the report's trajectory is the one plan_task gives on Robot.from_urdf of the same
+    file; its via-points reach the task's targets (FK); the arm has no motor model, so the report
+    says there is no current limit and tracks on the ideal plant only."""
+    from _robot_data import ROBOTS, urdf
+
+    path = urdf("ur_description/urdf/ur5_robot.urdf")
+    example = Path(__file__).resolve().parents[1] / "examples" / "ur5_pick_place.toml"
+    p = run("demo", "--robot", str(path), "--tip", "tool0", "--task", str(example), "--out", str(tmp_path / "out"),
+            "--quiet")
+    assert p.returncode == 0, p.stderr
+    out = tmp_path / "out"
+    report = (out / "report.md").read_text()
+    assert "inverse kinematics: three_parallel" in report and "No current limit" in report
+    robot = cubearm.Robot.from_urdf(path, tip_link="tool0", package_paths=[ROBOTS.parent])
+    task = load_task(example)
+    direct = cubearm.plan_task(robot, task)
+    traj = cubearm.Trajectory.from_json((out / "trajectory.json").read_text(), robot)
+    assert abs(traj.duration - direct.trajectory.duration) <= 1e-9 * direct.trajectory.duration
+    for c in direct.choices:
+        assert np.allclose(robot.fk(c.q), c.target.T, atol=1e-9)
+    assert (out / "fig4.png").stat().st_size > 0 and not (out / "fig5.png").exists()
+    q = run("demo", "--robot", str(path), "--task", str(example), "--out", str(tmp_path / "out2"))
+    assert q.returncode == 2 and "choose the tip link" in q.stderr and "--tip LINK" in q.stderr

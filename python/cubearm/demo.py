@@ -111,7 +111,14 @@ def _run(out: Path, robot_name: str | None, st: Stages, task_path: str | None, t
     print(f"cubearm demo -> {out}/")
     given = None
     if robot_name is not None:
-        given = Robot.from_urdf(robot_name, tip_link=tip_link) if tip_link else Robot.load(robot_name)
+        from .errors import CubearmError
+
+        try:
+            given = Robot.from_urdf(robot_name, tip_link=tip_link) if tip_link else Robot.load(robot_name)
+        except CubearmError as e:
+            if "choose the tip link" in str(e):
+                raise type(e)(f"{e} (cubearm demo --tip LINK)") from None
+            raise
     task = _step(f"load the arm and the task ({task_path or 'pick_place.toml, built in'})",
                  lambda: _load_task(given, task_path), timings, st)
     robot = task.robot

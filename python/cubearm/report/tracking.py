@@ -38,9 +38,14 @@ def fig3(run: Run, path: str | Path, joint: int = 1, t_max: float = 8.0) -> Path
 
 def fig4(run: Run, path: str | Path) -> Path:
     """Position (line) and velocity (dashed) tracking errors of every joint, and the current drawn
-    against the prediction."""
+    against the prediction (a plant that measures no current, the ideal one, gets the error
+    panel only)."""
     e, ed = run.errors()
-    fig, (ax, bx) = plt.subplots(2, 1, figsize=(9, 7), sharex=True, gridspec_kw={"height_ratios": [3, 2]})
+    measured = bool(len(run.current_measured)) and bool(np.isfinite(run.current_measured).any())
+    if measured:
+        fig, (ax, bx) = plt.subplots(2, 1, figsize=(9, 7), sharex=True, gridspec_kw={"height_ratios": [3, 2]})
+    else:
+        fig, ax = plt.subplots(1, 1, figsize=(9, 4.5))
     n = e.shape[1]
     for j in range(n):
         (line,) = ax.plot(run.t[:, j], e[:, j], lw=1, label=f"joint {j + 1}")
@@ -52,6 +57,10 @@ def fig4(run: Run, path: str | Path) -> Path:
     ax.legend(ncol=min(n, 8), fontsize=8, loc="upper center")
     ax.grid(alpha=0.3)
     ax.set_title(f"Tracking errors on the {run.plant} plant")
+    if not measured:
+        ax.set_xlabel("time (s)")
+        fig.tight_layout()
+        return save(fig, path)
     if len(run.current_measured):
         bx.plot(run.current_t, run.current_measured, lw=1, label="measured (simulated)")
     if len(run.current_predicted):
