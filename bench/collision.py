@@ -70,20 +70,24 @@ def main() -> int:
     ap.add_argument("--margin", type=float, default=0.005, help="margin, m (default 0.005)")
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--no-rust", action="store_true", help="skip the criterion bench")
+    ap.add_argument("--quick", action="store_true",
+                    help="CI's run: 2000 configurations, 200 for python-fcl, one repeat, no criterion")
     args = ap.parse_args()
+    if args.quick:
+        args.n, args.n_fcl, args.repeats, args.no_rust = 2000, 200, 1, True
     import fcl
 
     task = load_task(ROOT / "examples" / "pick_place.toml")
     robot, env, margin = task.robot, task.environment, args.margin
     pairs = robot.collision_pairs()
     rng = np.random.default_rng(0)
-    q = rng.uniform(robot.q_min, robot.q_max, (4 * args.n, 6))
+    q = rng.uniform(robot.q_min, robot.q_max, (4 * args.n, robot.dof))
     q = q[~robot.collides(q, env, margin)][: args.n]
     assert len(q) == args.n, "not enough collision-free configurations drawn"
 
     print(f"cubearm {cubearm.__version__}, python-fcl {getattr(fcl, '__version__', '?')}, {os.cpu_count()} cores, "
           f"load average {os.getloadavg()[0]:.2f}")
-    n_env_pairs = sum(1 for b in robot.boxes(np.zeros(6)).body if b in pairs.environment_bodies) * len(env)
+    n_env_pairs = sum(1 for b in robot.boxes(np.zeros(robot.dof)).body if b in pairs.environment_bodies) * len(env)
     print(f"one check: {len(pairs.tested)} robot pairs + {n_env_pairs} robot/environment pairs "
           f"({len(pairs.skipped)} robot pairs skipped: {pairs.count('same_body')} same body, "
           f"{pairs.count('adjacent')} adjacent, {pairs.count('unreachable')} unreachable), margin {1e3 * margin:g} mm")
@@ -145,7 +149,9 @@ def main() -> int:
     if agree != args.n_fcl:
         print("MISMATCH between cubearm and python-fcl")
         ok = False
-    print("targets met: Rust < 1 us per configuration, batch >= 20x the python-fcl loop" if ok else "")
+    if ok:
+        rust = "Rust < 1 us per configuration" if t_rust is not None else "(Rust not measured: --no-rust)"
+        print(f"targets met: {rust}, batch >= 20x the python-fcl loop")
     return 0 if ok else 1
 
 

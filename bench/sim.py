@@ -40,7 +40,10 @@ TARGET = 500.0  # x real time, powercube plant
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=9, help="timed runs per plant (default 9)")
+    ap.add_argument("--quick", action="store_true", help="CI's run: one timed run per plant")
     args = ap.parse_args()
+    if args.quick:
+        args.repeats = 1
 
     robot = cubearm.Robot.powercube6()
     traj = cubearm.plan(robot, np.radians(VIA_DEG), kT=10.0, kJ=1.0, current_limit=25.0)
