@@ -241,8 +241,9 @@ Pair = Contact
 
 class SkippedPair(NamedTuple):
     """A pair of robot boxes that is never tested, and why: ``reason`` is ``same_body``,
-    ``adjacent`` or ``unreachable`` (then ``clearance``, m, is a proven lower bound of their
-    distance within the joint limits)."""
+    ``adjacent``, ``listed`` (the robot file's ``[[collision.skip]]``, e.g. from an SRDF; then
+    ``note`` is the reason it gives) or ``unreachable`` (then ``clearance``, m, is a proven lower
+    bound of their distance within the joint limits)."""
 
     a_body: str
     a_index: int
@@ -250,6 +251,7 @@ class SkippedPair(NamedTuple):
     b_index: int
     reason: str
     clearance: float | None
+    note: str | None = None
 
     @property
     def pair(self) -> Contact:
@@ -259,6 +261,8 @@ class SkippedPair(NamedTuple):
         why = self.reason.replace("_", " ")
         if self.clearance is not None:
             why += f" (at least {1e3 * self.clearance:.1f} mm apart)"
+        if self.note is not None:
+            why += f" ({self.note})"
         return f"{self.pair}: {why}"
 
 
@@ -286,7 +290,7 @@ class CollisionPairs:
     def __str__(self) -> str:
         lines = [f"{len(self.tested)} tested pairs, {len(self.skipped)} skipped "
                  f"({self.count('same_body')} same body, {self.count('adjacent')} adjacent, "
-                 f"{self.count('unreachable')} unreachable); environment against "
+                 f"{self.count('listed')} listed, {self.count('unreachable')} unreachable); environment against "
                  f"{', '.join(self.environment_bodies)}"]
         lines += [f"  test {p}" for p in self.tested]
         lines += [f"  skip {s}" for s in self.skipped]

@@ -244,8 +244,9 @@ impl PyCollisionModel {
         })
     }
 
-    /// The skipped pairs: (a body, a index, b body, b index, reason, clearance m or None),
-    /// reason one of `same_body`, `adjacent`, `unreachable`.
+    /// The skipped pairs: (a body, a index, b body, b index, reason, clearance m or None, the
+    /// robot file's reason or None), reason one of `same_body`, `adjacent`, `listed`,
+    /// `unreachable`.
     #[allow(clippy::type_complexity)]
     fn skipped(
         &self,
@@ -258,6 +259,7 @@ impl PyCollisionModel {
             usize,
             &'static str,
             Option<f64>,
+            Option<String>,
         )>,
     > {
         guard(py, || {
@@ -266,11 +268,12 @@ impl PyCollisionModel {
                     .skipped()
                     .iter()
                     .map(|s| {
-                        let (reason, clearance) = match s.reason {
-                            SkipReason::SameBody => ("same_body", None),
-                            SkipReason::Adjacent => ("adjacent", None),
+                        let (reason, clearance, note) = match &s.reason {
+                            SkipReason::SameBody => ("same_body", None, None),
+                            SkipReason::Adjacent => ("adjacent", None, None),
+                            SkipReason::Listed { reason } => ("listed", None, Some(reason.clone())),
                             SkipReason::Unreachable { clearance } => {
-                                ("unreachable", Some(clearance))
+                                ("unreachable", Some(*clearance), None)
                             }
                         };
                         (
@@ -280,6 +283,7 @@ impl PyCollisionModel {
                             s.pair.b.index,
                             reason,
                             clearance,
+                            note,
                         )
                     })
                     .collect()

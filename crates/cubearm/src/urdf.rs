@@ -16,6 +16,7 @@ mod mdh_fit;
 mod mesh_box;
 mod mesh_file;
 mod shape_box;
+pub mod srdf;
 mod tree;
 
 pub use shape_box::MissingMesh;
@@ -83,8 +84,8 @@ fn fixed_joint_xml(out: &mut String, name: &str, parent: &str, child: &str, orig
 /// frame); joints are named as in the robot file. A base frame other than the identity adds a
 /// root link `world` (the world frame) and a fixed `world_joint`; the tool frame is the fixed
 /// `tool_joint`. Every box (the base's too) is a `<collision>` and a `<visual>` box. What URDF
-/// has no element for (acceleration and jerk limits, the motor model, the description and
-/// gravity) is written in `<cubearm:...>` elements (namespace `urn:cubearm:urdf`), which other
+/// has no element for (acceleration and jerk limits, the motor model, the description,
+/// gravity and the skipped body pairs, as SRDF-style `<cubearm:disable_collisions>`) is written in `<cubearm:...>` elements (namespace `urn:cubearm:urdf`), which other
 /// URDF readers ignore and [`Model::from_urdf`] reads back: `import(export(m)) == m` for a
 /// model without a payload (a payload comes back merged into the last link).
 pub fn to_urdf(model: &Model) -> String {
@@ -162,6 +163,22 @@ pub fn to_urdf(model: &Model) -> String {
             l.jerk,
             j.friction.viscous,
             j.friction.coulomb
+        );
+    }
+    for p in &model.skip_pairs {
+        let link = |k: usize| {
+            if k == 0 {
+                "base_link".to_string()
+            } else {
+                format!("link{k}")
+            }
+        };
+        let _ = writeln!(
+            out,
+            "  <cubearm:disable_collisions link1=\"{}\" link2=\"{}\" reason=\"{}\"/>",
+            link(p.bodies[0]),
+            link(p.bodies[1]),
+            xml_escape(&p.reason)
         );
     }
     let flange = format!("link{}", model.dof());

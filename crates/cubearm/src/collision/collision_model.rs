@@ -61,6 +61,10 @@ struct Row {
 /// * [`SkipReason::Adjacent`] (option): base and link 1, link `i` and `i + 1` meet at their
 ///   joint; the joint limits keep the real parts apart (a modelling assumption of the paper,
 ///   not a proof).
+/// * [`SkipReason::Listed`]: the robot file lists the two bodies
+///   ([`Model::skip_pairs`]); a person's word (MoveIt's SRDF rule), not a proof. Checked after
+///   the adjacency rule, so a listed adjacent pair is reported as listed only with
+///   `skip_adjacent = false`.
 /// * [`SkipReason::Unreachable`] (option), a proof: for boxes `a` on body `A` and `b` on body
 ///   `B > A`, each box is covered by balls (cells of the box, see `Ball::cover`). A ball fixed in
 ///   link frame `i` is carried to frame `i - 1` as joint `i` moves over its whole (widened)
@@ -191,6 +195,7 @@ impl CollisionModel {
             .map(|b| Ball::cover(&b.local, COVER_CUTS))
             .collect();
 
+        let listed = |a: usize, b: usize| model.skip_pairs.iter().find(|p| p.ordered() == [a, b]);
         let mut pairs = Vec::new();
         let mut pair_index = Vec::new();
         let mut blocks = Vec::new();
@@ -213,6 +218,10 @@ impl CollisionModel {
                             Some(SkipReason::SameBody)
                         } else if options.skip_adjacent && body_b == body_a + 1 {
                             Some(SkipReason::Adjacent)
+                        } else if let Some(p) = listed(body_a, body_b) {
+                            Some(SkipReason::Listed {
+                                reason: p.reason.clone(),
+                            })
                         } else if options.skip_unreachable {
                             let c = pair_clearance(&joints, body_a, &cover[ia], body_b, &cover[ib]);
                             (c > options.min_clearance)

@@ -3,7 +3,7 @@
 use std::fmt;
 
 /// Why [`super::CollisionModel::new`] left a pair out of the tested list.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum SkipReason {
     /// Both boxes are on one rigid body: their relative pose never changes (they may overlap on
     /// purpose, to cover one part with several boxes).
@@ -22,6 +22,14 @@ pub enum SkipReason {
         /// A lower bound of the distance between the boxes over the widened limits, m (> 0).
         clearance: f64,
     },
+    /// The robot file lists the two bodies ([`crate::model::Model::skip_pairs`], e.g. from an
+    /// SRDF's `<disable_collisions>`): a person's word, not a proof. Never tested by a
+    /// self-collision check, whatever the margin or configuration; environment checks are not
+    /// affected.
+    Listed {
+        /// The reason the file gives.
+        reason: String,
+    },
 }
 
 impl fmt::Display for SkipReason {
@@ -32,6 +40,7 @@ impl fmt::Display for SkipReason {
             SkipReason::Unreachable { clearance } => {
                 write!(f, "unreachable (at least {:.1} mm apart)", clearance * 1e3)
             }
+            SkipReason::Listed { reason } => write!(f, "listed: {reason}"),
         }
     }
 }

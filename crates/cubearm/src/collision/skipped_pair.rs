@@ -3,7 +3,7 @@
 use super::{BoxPair, SkipReason};
 
 /// A pair of robot boxes left out of the tested list, and why.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct SkippedPair {
     /// The two boxes.
     pub pair: BoxPair,

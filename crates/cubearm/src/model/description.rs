@@ -1,6 +1,6 @@
 //! The `Model`: the constant description of a serial arm that every algorithm reads.
 
-use super::{Frame, Inertial, Joint, JointVec, Motor, Obb, MAX_DOF};
+use super::{Frame, Inertial, Joint, JointVec, Motor, Obb, SkipPair, MAX_DOF};
 use crate::error::{Error, Result};
 use nalgebra::Vector3;
 
@@ -30,6 +30,9 @@ pub struct Model {
     pub payload: Option<Inertial>,
     /// Collision boxes fixed in the base frame (MDH frame 0: the base and its support).
     pub base_boxes: Vec<Obb>,
+    /// Body pairs the self-collision check never tests (the robot file's `[[collision.skip]]`,
+    /// an SRDF's `<disable_collisions>`), each with its reason; empty by default.
+    pub skip_pairs: Vec<SkipPair>,
 }
 
 /// Standard gravity along the world's -z, m/s^2.
@@ -37,7 +40,7 @@ pub const STANDARD_GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
 
 impl Model {
     /// A validated model of `joints` with the defaults of a robot file: base and tool frames at
-    /// the identity, standard gravity along -z, no payload, no base boxes.
+    /// the identity, standard gravity along -z, no payload, no base boxes, no skipped pairs.
     ///
     /// # Errors
     /// As [`Model::validate`] (origin: the name).
@@ -59,6 +62,7 @@ impl Model {
             gravity: Vector3::from(STANDARD_GRAVITY),
             payload: None,
             base_boxes: Vec::new(),
+            skip_pairs: Vec::new(),
         };
         m.validate(name)?;
         Ok(m)

@@ -2,7 +2,8 @@
 //!
 //! A [`Model`] holds 1 to [`MAX_DOF`] joints (each a modified DH row, revolute or prismatic,
 //! with its limits, an optional motor model, the link's inertia, friction and collision boxes),
-//! the base and tool frames, gravity, an optional payload and the base's boxes. It is built from
+//! the base and tool frames, gravity, an optional payload, the base's boxes and the body pairs
+//! the self-collision check skips. It is built from
 //! a TOML robot file ([`Model::from_toml`]) or in code, validated ([`Model::validate`], with the
 //! physical ranges of [`ranges`]), and never changes; algorithms that need scratch space keep it
 //! beside the model. This module stands on [`crate::error`] alone: whatever an algorithm
@@ -34,6 +35,7 @@ mod frame;
 mod inertial;
 mod joint;
 pub mod ranges;
+mod skip_pair;
 mod toml_file;
 mod toml_section;
 mod validate;
@@ -43,6 +45,7 @@ pub use description::{Model, STANDARD_GRAVITY};
 pub use frame::{matrix_to_rpy, rpy_to_matrix, Frame};
 pub use inertial::Inertial;
 pub use joint::{Friction, Joint, JointKind, JointLimits, MdhRow, Motor, Obb};
+pub use skip_pair::{body_name, parse_body_name, SkipPair};
 
 /// Largest number of joints a model may have. Chosen: 16, above every serial arm in common use
 /// (7 for redundant arms, 10 or so for arms on linear axes or torsos); the algorithms keep

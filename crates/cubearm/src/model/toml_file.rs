@@ -3,13 +3,14 @@
 //! The format is described in `robots/powercube6.toml` and the README's "Robot files" section.
 //! Per joint: the MDH row and position limits at the joint's top level, `[joint.limits]`
 //! (velocity, acceleration, jerk, effort), the optional `[joint.motor]`, `[joint.link]`,
-//! `[joint.friction]` and `[[joint.box]]`. The older `[joint.actuator]` table (limits and motor
+//! `[joint.friction]` and `[[joint.box]]`. `[[collision.skip]]` lists body pairs the
+//! self-collision check never tests. The older `[joint.actuator]` table (limits and motor
 //! in one) is still read.
 
 use super::toml_section::{Section, Units};
 use super::{
-    rpy_to_matrix, Frame, Friction, Inertial, Joint, JointKind, JointLimits, MdhRow, Model, Motor,
-    Obb,
+    parse_body_name, rpy_to_matrix, Frame, Friction, Inertial, Joint, JointKind, JointLimits,
+    MdhRow, Model, Motor, Obb, SkipPair,
 };
 use crate::error::{Error, Result};
 use nalgebra::{Matrix3, Vector3};
@@ -268,6 +269,40 @@ fn joint(mut s: Section, index: usize) -> Result<Joint> {
     })
 }
 
+/// `[collision]`: its `[[collision.skip]]` tables, `bodies = ["base", "link2"]` and `reason`.
+fn skip_pairs(mut c: Section, dof: usize) -> Result<Vec<SkipPair>> {
+    let items = c.tables("skip", |i| format!("collision.skip {}", i + 1))?;
+    c.finish(&["skip"])?;
+    items
+        .into_iter()
+        .map(|mut s| {
+            let bodies = match s.table.remove("bodies") {
+                Some(Value::Array(a)) if a.len() == 2 => a,
+                Some(Value::Array(a)) => {
+                    return Err(s.err("bodies", format!("expected 2 body names, got {}", a.len())))
+                }
+                Some(other) => {
+                    return Err(s.err(
+                        "bodies",
+                        format!("expected 2 body names, got {}", other.type_str()),
+                    ))
+                }
+                None => return Err(s.err("bodies", "missing (e.g. bodies = [\"base\", \"link2\"])")),
+            };
+            let mut pair = [0; 2];
+            for (k, v) in bodies.iter().enumerate() {
+                let Value::String(name) = v else {
+                    return Err(s.err(&format!("bodies[{k}]"), format!("expected a string, got {}", v.type_str())));
+                };
+                pair[k] = parse_body_name(name, dof).map_err(|m| s.err(&format!("bodies[{k}]"), m))?;
+            }
+            let reason = s.string("reason")?;
+            s.finish(&["bodies", "reason"])?;
+            Ok(SkipPair { bodies: pair, reason })
+        })
+        .collect()
+}
+
 impl Model {
     /// Reads a model from the text of a robot file and validates it ([`Model::validate`]).
     ///
@@ -342,7 +377,19 @@ impl Model {
             .into_iter()
             .map(obb)
             .collect::<Result<Vec<_>>>()?;
-        top.finish(&["robot", "joint", "base", "tool", "payload", "base_box"])?;
+        let skip_pairs = match top.sub("collision", "collision".into())? {
+            None => Vec::new(),
+            Some(c) => skip_pairs(c, joints.len())?,
+        };
+        top.finish(&[
+            "robot",
+            "joint",
+            "base",
+            "tool",
+            "payload",
+            "base_box",
+            "collision",
+        ])?;
         let model = Model {
             name,
             description,
@@ -352,6 +399,7 @@ impl Model {
             gravity,
             payload,
             base_boxes,
+            skip_pairs,
         };
         model.validate(origin)?;
         Ok(model)

@@ -2,7 +2,7 @@
 //! [`super::ranges`], each error naming the key as the robot file spells it.
 
 use super::ranges::{self, Range};
-use super::{Frame, Inertial, Joint, JointKind, Model, Obb, MAX_DOF};
+use super::{body_name, Frame, Inertial, Joint, JointKind, Model, Obb, SkipPair, MAX_DOF};
 use crate::error::{Error, Result};
 use nalgebra::{Matrix3, Vector3};
 
@@ -71,6 +71,36 @@ impl Checker<'_> {
                 .map_err(|m| self.err(format!("{key}.size"), format!("every edge {m} at [{i}]")))?;
         }
         self.rotation(&format!("{key}.rpy"), &b.rotation)
+    }
+
+    /// `[[collision.skip]]`: known bodies, two different ones, a reason, no pair twice.
+    fn skip_pairs(&self, pairs: &[SkipPair], dof: usize) -> Result<()> {
+        for (i, p) in pairs.iter().enumerate() {
+            let at = |field: &str| format!("collision.skip {} {field}", i + 1);
+            if let Some(&k) = p.bodies.iter().find(|&&k| k > dof) {
+                return Err(self.err(
+                    at("bodies"),
+                    format!("unknown body {:?}: the arm has links 1 to {dof}", body_name(k)),
+                ));
+            }
+            let [a, b] = p.ordered();
+            if a == b {
+                return Err(self.err(
+                    at("bodies"),
+                    format!("a pair of {:?} with itself (boxes on one body are never tested)", body_name(a)),
+                ));
+            }
+            if p.reason.trim().is_empty() {
+                return Err(self.err(at("reason"), "must not be empty: say why the pair never needs testing"));
+            }
+            if let Some(k) = pairs[..i].iter().position(|o| o.ordered() == [a, b]) {
+                return Err(self.err(
+                    at("bodies"),
+                    format!("{:?} and {:?} are already collision.skip {}", body_name(a), body_name(b), k + 1),
+                ));
+            }
+        }
+        Ok(())
     }
 
     fn joint(&self, i: usize, j: &Joint) -> Result<()> {
@@ -146,7 +176,8 @@ impl Model {
     /// Checks the whole model: 1 to [`MAX_DOF`] joints with unique, non-empty names; every
     /// number finite and within its physical range ([`super::ranges`]); `q_min < q_max` (or
     /// both infinite for a continuous revolute joint); consistent inertias (positive
-    /// definite, triangle inequality); rigid base and tool frames.
+    /// definite, triangle inequality); rigid base and tool frames; skipped body pairs of known,
+    /// distinct bodies, each with a reason and listed once.
     ///
     /// # Arguments
     /// * `origin` - names the model in errors, usually the robot file.
@@ -181,6 +212,6 @@ impl Model {
         for (k, b) in self.base_boxes.iter().enumerate() {
             c.obb(&format!("base_box {}", k + 1), b)?;
         }
-        Ok(())
+        c.skip_pairs(&self.skip_pairs, n)
     }
 }

@@ -8,7 +8,7 @@
 //!
 //! Only what a serial-arm model needs is read: links (inertial, collision), joints (type,
 //! origin, parent, child, axis, limit, dynamics, mimic), and the `<cubearm:robot>`,
-//! `<cubearm:limits>` and `<cubearm:motor>` elements of cubearm's own export (namespace
+//! `<cubearm:limits>`, `<cubearm:motor>` and `<cubearm:disable_collisions>` elements of cubearm's own export (namespace
 //! [`CUBEARM_NS`]: values URDF has no element for). Other elements (visual, material, gazebo,
 //! transmission, ros2_control, ...) are ignored, as URDF tools do.
 
@@ -151,6 +151,8 @@ pub(crate) struct Document {
     pub gravity: Option<Vector3<f64>>,
     pub links: Vec<LinkEl>,
     pub joints: Vec<JointEl>,
+    /// `<cubearm:disable_collisions link1 link2 reason>` (written by cubearm's export).
+    pub disabled: Vec<super::srdf::Disabled>,
 }
 
 /// Reads the document; `origin` names it in errors (the file name or `<string>`).
@@ -191,6 +193,7 @@ pub(crate) fn parse(text: &str, origin: &str) -> Result<Document> {
         gravity: None,
         links: Vec::new(),
         joints: Vec::new(),
+        disabled: super::srdf::disabled_in(&doc, root, Some(CUBEARM_NS), origin)?,
     };
     let mut link_lines: HashMap<String, u32> = HashMap::new();
     let mut joint_lines: HashMap<String, u32> = HashMap::new();

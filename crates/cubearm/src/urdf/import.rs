@@ -16,10 +16,11 @@ use super::chain::chain;
 use super::document::{parse, JointType};
 use super::mdh_fit::{fit, native_fit, AxisLine};
 use super::shape_box::{moved, MeshReader, MissingMesh};
+use super::srdf::{map_to_bodies, parse_srdf, srdf_beside, srdf_text, Srdf};
 use super::tree::Tree;
 use crate::error::{Error, Result};
 use crate::kinematics::Frame;
-use crate::model::{Friction, Inertial, MdhRow, Obb};
+use crate::model::{Friction, Inertial, MdhRow, Obb, SkipPair};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -39,6 +40,10 @@ pub struct UrdfOptions {
     pub package_paths: Vec<PathBuf>,
     /// What to do when a mesh file is not found (default: fail).
     pub missing_meshes: MissingMesh,
+    /// An SRDF whose `<disable_collisions>` become the model's skipped body pairs (see
+    /// [`ImportedArm::skip_pairs`]); default none (an SRDF beside the URDF file is named in the
+    /// notes, not read).
+    pub srdf: Option<Srdf>,
 }
 
 /// The kind of a chain joint.
@@ -118,6 +123,11 @@ pub struct ImportedArm {
     pub base_links: Vec<String>,
     /// The joints off the chain and the value each is held at (rad or m).
     pub held_joints: Vec<(String, f64)>,
+    /// Body pairs the self-collision check skips: the `<cubearm:disable_collisions>` of a
+    /// cubearm export (reason as written), then the SRDF's `<disable_collisions>` (reason
+    /// `"SRDF: <its reason>"`), each URDF link mapped to the body it was merged into; entries
+    /// naming a link off the chain or two links of one body are dropped with a note.
+    pub skip_pairs: Vec<SkipPair>,
     /// Choices made and things left out, one sentence each, for the user.
     pub notes: Vec<String>,
 }
@@ -154,7 +164,16 @@ pub fn import_urdf_file(path: &Path, options: &UrdfOptions) -> Result<ImportedAr
             d
         }
     });
-    import_urdf_str(&text, &origin, dir, options)
+    let mut arm = import_urdf_str(&text, &origin, dir, options)?;
+    if options.srdf.is_none() {
+        if let Some(s) = srdf_beside(path) {
+            arm.notes.push(format!(
+                "an SRDF exists beside the URDF ({}), not read: give it (--srdf) to skip the body pairs it lists",
+                s.display()
+            ));
+        }
+    }
+    Ok(arm)
 }
 
 /// Imports URDF text.
@@ -359,6 +378,7 @@ pub fn import_urdf_str(
         });
     }
     let (base_body, base_boxes, base_links) = gather(&ch.base_bodies, &mut notes)?;
+    let skip_pairs = skip_pairs(&doc, &joints, &base_links, origin, options, &mut notes)?;
     let last_in_mdh = fitted.frames[ch.joints.len() - 1]
         .inverse()
         .compose(&last.world);
@@ -383,6 +403,43 @@ pub fn import_urdf_str(
         base_boxes,
         base_links,
         held_joints: ch.held.clone(),
+        skip_pairs,
         notes,
     })
+}
+
+/// The skipped body pairs of [`ImportedArm::skip_pairs`]: the document's own, then the SRDF's.
+fn skip_pairs(
+    doc: &super::document::Document,
+    joints: &[ImportedJoint],
+    base_links: &[String],
+    origin: &str,
+    options: &UrdfOptions,
+    notes: &mut Vec<String>,
+) -> Result<Vec<SkipPair>> {
+    let mut body_of: std::collections::HashMap<&str, usize> =
+        base_links.iter().map(|l| (l.as_str(), 0)).collect();
+    for (k, j) in joints.iter().enumerate() {
+        body_of.extend(j.links.iter().map(|l| (l.as_str(), k + 1)));
+    }
+    let known = |l: &str| doc.links.iter().any(|x| x.name == l);
+    let as_written = |r: Option<&str>| r.unwrap_or("listed").to_string();
+    let mut out = map_to_bodies(&doc.disabled, &body_of, &known, &as_written, origin, notes);
+    if let Some(srdf) = &options.srdf {
+        let (text, srdf_origin) = srdf_text(srdf)?;
+        let entries = parse_srdf(&text, &srdf_origin)?;
+        let label = |r: Option<&str>| format!("SRDF: {}", r.unwrap_or("listed"));
+        let listed = map_to_bodies(&entries, &body_of, &known, &label, &srdf_origin, notes);
+        notes.push(format!(
+            "{srdf_origin}: {} disable_collisions entries, {} body pairs skipped",
+            entries.len(),
+            listed.len()
+        ));
+        for p in listed {
+            if !out.iter().any(|o| o.ordered() == p.ordered()) {
+                out.push(p);
+            }
+        }
+    }
+    Ok(out)
 }

@@ -9,7 +9,7 @@ use super::to_model::{
     JERK_PER_ACCELERATION,
 };
 use crate::error::Result;
-use crate::model::{matrix_to_rpy, Frame, Inertial, JointKind, Model, Obb};
+use crate::model::{body_name, matrix_to_rpy, Frame, Inertial, JointKind, Model, Obb};
 use nalgebra::Vector3;
 use std::fmt::Write;
 
@@ -107,6 +107,22 @@ pub fn robot_file(model: &Model, header: &[String], defaulted: &[Defaulted]) -> 
     }
     for b in &model.base_boxes {
         box_table(&mut out, "base_box", b);
+    }
+    if !model.skip_pairs.is_empty() {
+        let _ = writeln!(
+            out,
+            "\n# Body pairs the self-collision check never tests (environment checks test them)."
+        );
+    }
+    for p in &model.skip_pairs {
+        let _ = writeln!(out, "\n[[collision.skip]]");
+        let _ = writeln!(
+            out,
+            "bodies = [{}, {}]",
+            string(&body_name(p.bodies[0])),
+            string(&body_name(p.bodies[1]))
+        );
+        let _ = writeln!(out, "reason = {}", string(&p.reason));
     }
     let default_note = |on: bool, why: String| {
         if on {

@@ -141,6 +141,7 @@ impl ImportedArm {
                 .iter()
                 .map(|b| super::shape_box::moved(b, &to_base))
                 .collect(),
+            skip_pairs: self.skip_pairs.clone(),
         };
         m.validate(&self.source)?;
         Ok(m)

@@ -1,0 +1,185 @@
+//! Body pairs the self-collision check skips, from an SRDF's `<disable_collisions>` (MoveIt's
+//! list of link pairs that never need checking) or from the `<cubearm:disable_collisions>`
+//! elements of cubearm's own export, mapped from URDF links to the chain's bodies.
+
+use crate::error::{Error, Result};
+use crate::model::{body_name, SkipPair};
+use roxmltree::Node;
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+/// Where an SRDF comes from ([`super::import::UrdfOptions::srdf`]).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Srdf {
+    /// An `.srdf` file.
+    Path(PathBuf),
+    /// SRDF text.
+    Text(String),
+}
+
+/// One `<disable_collisions link1 link2 reason>` as read (`reason` may be absent).
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Disabled {
+    pub link1: String,
+    pub link2: String,
+    pub reason: Option<String>,
+    pub line: u32,
+}
+
+/// The `<disable_collisions>` (namespace `ns`, `None` for plain SRDF) children of `root`.
+pub(crate) fn disabled_in(
+    doc: &roxmltree::Document,
+    root: Node,
+    ns: Option<&str>,
+    origin: &str,
+) -> Result<Vec<Disabled>> {
+    let mut out = Vec::new();
+    for e in root.children().filter(|e| {
+        e.is_element()
+            && e.tag_name().name() == "disable_collisions"
+            && e.tag_name().namespace() == ns
+    }) {
+        let line = doc.text_pos_at(e.range().start).row;
+        let attr = |a: &str| {
+            e.attribute(a).map(str::to_string).ok_or_else(|| Error::Model {
+                origin: origin.to_string(),
+                key: format!("line {line} <disable_collisions> {a}"),
+                message: "missing".into(),
+            })
+        };
+        out.push(Disabled {
+            link1: attr("link1")?,
+            link2: attr("link2")?,
+            reason: e.attribute("reason").map(str::to_string),
+            line,
+        });
+    }
+    Ok(out)
+}
+
+/// The `<disable_collisions>` entries of an SRDF document; `origin` names it in errors.
+///
+/// # Errors
+/// [`Error::Model`] for malformed XML, a root other than `<robot>`, an entry without `link1` or
+/// `link2`.
+pub(crate) fn parse_srdf(text: &str, origin: &str) -> Result<Vec<Disabled>> {
+    let doc = roxmltree::Document::parse(text).map_err(|e| Error::Model {
+        origin: origin.to_string(),
+        key: "(XML)".into(),
+        message: e.to_string(),
+    })?;
+    let root = doc.root_element();
+    if root.tag_name().name() != "robot" {
+        return Err(Error::Model {
+            origin: origin.to_string(),
+            key: "(root)".into(),
+            message: format!(
+                "an SRDF's root element is <robot>, got <{}>",
+                root.tag_name().name()
+            ),
+        });
+    }
+    disabled_in(&doc, root, None, origin)
+}
+
+/// The SRDF's text and a name for it.
+///
+/// # Errors
+/// [`Error::Model`] for an unreadable file.
+pub(crate) fn srdf_text(srdf: &Srdf) -> Result<(String, String)> {
+    match srdf {
+        Srdf::Text(t) => Ok((t.clone(), "<srdf>".into())),
+        Srdf::Path(p) => {
+            let origin = p.display().to_string();
+            let text = std::fs::read_to_string(p).map_err(|e| Error::Model {
+                origin: origin.clone(),
+                key: "(file)".into(),
+                message: e.to_string(),
+            })?;
+            Ok((text, origin))
+        }
+    }
+}
+
+/// The entries as body pairs. `body_of` maps each URDF link on the chain to its body (0 base,
+/// `k` link `k`); `known` holds every link of the URDF. An entry naming a link off the chain, or
+/// two links of one body (merged by the import), is dropped with a note; entries that land on
+/// the same body pair are listed once, their reasons joined. `label(reason)` is the reason
+/// stored (e.g. `"SRDF: Never"`); pairs keep the order and the orientation of their first entry.
+pub(crate) fn map_to_bodies(
+    entries: &[Disabled],
+    body_of: &HashMap<&str, usize>,
+    known: &dyn Fn(&str) -> bool,
+    label: &dyn Fn(Option<&str>) -> String,
+    source: &str,
+    notes: &mut Vec<String>,
+) -> Vec<SkipPair> {
+    let mut out: Vec<SkipPair> = Vec::new();
+    let (mut off_chain, mut same_body) = (Vec::new(), Vec::new());
+    for d in entries {
+        let name = || format!("{}/{}", d.link1, d.link2);
+        let (Some(&a), Some(&b)) = (body_of.get(d.link1.as_str()), body_of.get(d.link2.as_str()))
+        else {
+            let missing: Vec<&str> = [&d.link1, &d.link2]
+                .into_iter()
+                .filter(|l| !body_of.contains_key(l.as_str()))
+                .map(|l| {
+                    if known(l) {
+                        "off the chain"
+                    } else {
+                        "not in the URDF"
+                    }
+                })
+                .collect();
+            off_chain.push(format!("{} ({})", name(), missing.join(", ")));
+            continue;
+        };
+        if a == b {
+            same_body.push(format!("{} ({})", name(), body_name(a)));
+            continue;
+        }
+        let reason = label(d.reason.as_deref());
+        match out.iter_mut().find(|p| p.ordered() == [a.min(b), a.max(b)]) {
+            Some(p) => {
+                if !p.reason.split(", ").any(|r| r == reason) {
+                    p.reason = format!("{}, {reason}", p.reason);
+                }
+            }
+            None => out.push(SkipPair {
+                bodies: [a, b],
+                reason,
+            }),
+        }
+    }
+    if !off_chain.is_empty() {
+        notes.push(format!(
+            "{source}: {} disable_collisions entries dropped, a link off the chain: {}",
+            off_chain.len(),
+            off_chain.join(", ")
+        ));
+    }
+    if !same_body.is_empty() {
+        notes.push(format!(
+            "{source}: {} disable_collisions entries dropped, both links on one body (never tested anyway): {}",
+            same_body.len(),
+            same_body.join(", ")
+        ));
+    }
+    out
+}
+
+/// An SRDF next to a URDF file that was not given: `STEM.srdf` beside it or in a sibling
+/// `srdf/` folder (example-robot-data's layout: `urdf/ur5_robot.urdf`, `srdf/ur5.srdf`), the
+/// stem also without a trailing `_robot`.
+pub fn srdf_beside(urdf: &Path) -> Option<PathBuf> {
+    let stem = urdf.file_stem()?.to_string_lossy().into_owned();
+    let dir = urdf.parent().unwrap_or(Path::new("."));
+    let mut stems = vec![stem.clone()];
+    if let Some(s) = stem.strip_suffix("_robot") {
+        stems.push(s.to_string());
+    }
+    let dirs = [dir.to_path_buf(), dir.join("..").join("srdf")];
+    dirs.iter()
+        .flat_map(|d| stems.iter().map(move |s| d.join(format!("{s}.srdf"))))
+        .find(|p| p.is_file())
+}
