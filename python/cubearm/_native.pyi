@@ -54,6 +54,9 @@ def import_urdf(
     held: dict[str, float] | None = None,
     package_paths: list[str] | None = None,
     skip_missing_meshes: bool = False,
+    srdf: str | None = None,
+    srdf_text: str | None = None,
+    skip_colliding_samples: int = 0,
 ) -> tuple[Robot, str, list[str], list[tuple[str, float]], list[tuple[str, list[str]]]]: ...
 
 # -- collision (collision.rs) --------------------------------------------------------------------

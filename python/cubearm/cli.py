@@ -188,6 +188,12 @@ def add_robot(sub: Any, common: argparse.ArgumentParser) -> None:
                      help="a directory searched for package://NAME/... meshes; repeat for several")
     imp.add_argument("--skip-missing-meshes", action="store_true",
                      help="leave out collision meshes that are not found (with a note) instead of failing")
+    imp.add_argument("--srdf", metavar="FILE",
+                     help="an SRDF: its disable_collisions pairs are written as [[collision.skip]] (body pairs the "
+                          "self-collision check never tests)")
+    imp.add_argument("--skip-colliding-pairs", type=int, default=0, metavar="N",
+                     help="also skip body pairs in collision in every one of N random poses within the limits "
+                          "(an artifact of the boxes; default 0: off)")
     imp.set_defaults(func=cmd_robot_import_urdf)
 
 
@@ -209,7 +215,8 @@ def cmd_robot_import_urdf(args: argparse.Namespace) -> int:
     from .urdf import import_urdf
 
     imported = import_urdf(args.urdf, tip_link=args.tip, base_link=args.base, held=_held(args.hold),
-                           package_paths=args.package_path, skip_missing_meshes=args.skip_missing_meshes)
+                           package_paths=args.package_path, skip_missing_meshes=args.skip_missing_meshes,
+                           srdf=args.srdf, skip_colliding_pairs=args.skip_colliding_pairs)
     r = imported.robot
     if args.output == "-":
         sys.stdout.write(imported.robot_file)

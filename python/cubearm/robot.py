@@ -119,15 +119,25 @@ class Robot:
         held: Mapping[str, float] | None = None,
         package_paths: Sequence[str | os.PathLike[str]] = (),
         skip_missing_meshes: bool = False,
+        srdf: str | os.PathLike[str] | None = None,
+        skip_colliding_pairs: int = 0,
     ) -> "Robot":
         """The serial chain of a URDF file from ``base_link`` (default: the root) to ``tip_link``
         (default: the single leaf); joints off the chain are held at ``held`` (rad or m, default
-        0); limits the URDF lacks get documented defaults; no motor model. See
+        0); limits the URDF lacks get documented defaults; no motor model; ``srdf`` (a file or
+        its text) lists body pairs the self-collision check skips. See
         :func:`cubearm.urdf.import_urdf` (which also returns the robot file's text)."""
         from .urdf import import_urdf
 
         return import_urdf(path, tip_link=tip_link, base_link=base_link, held=held, package_paths=package_paths,
-                           skip_missing_meshes=skip_missing_meshes).robot
+                           skip_missing_meshes=skip_missing_meshes, srdf=srdf,
+                           skip_colliding_pairs=skip_colliding_pairs).robot
+
+    @property
+    def skip_pairs(self) -> list[tuple[str, str, str]]:
+        """Body pairs the self-collision check never tests (the robot file's
+        ``[[collision.skip]]``): (body, body, reason), bodies ``"base"``, ``"link1"`` ..."""
+        return [tuple(p) for p in self._d["skip_pairs"]]  # type: ignore[misc]
 
     @classmethod
     def load(cls, name_or_path: str | os.PathLike[str]) -> "Robot":

@@ -12,6 +12,7 @@ effort 1e7 (no limit); no motor model (kinematics and dynamics need none).
 from __future__ import annotations
 
 import math
+import operator
 import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -46,6 +47,8 @@ def import_urdf(
     held: Mapping[str, float] | None = None,
     package_paths: Sequence[str | os.PathLike[str]] = (),
     skip_missing_meshes: bool = False,
+    srdf: str | os.PathLike[str] | None = None,
+    skip_colliding_pairs: int = 0,
 ) -> ImportedUrdf:
     """Imports the serial chain of a URDF file.
 
@@ -59,10 +62,20 @@ def import_urdf(
         package_paths: directories searched for ``package://NAME/...`` meshes.
         skip_missing_meshes: leave out a collision mesh that is not found (with a note) instead
             of failing.
+        srdf: an SRDF file, or SRDF text (a string starting with ``<``): its
+            ``<disable_collisions>`` become body pairs the self-collision check skips (reason
+            ``"SRDF: ..."``), each link mapped to the body it was merged into; entries naming a
+            link off the chain or two links of one body are dropped with a note. Without it, an
+            SRDF found beside the URDF (or in a sibling ``srdf/`` folder) is named in the notes,
+            not read.
+        skip_colliding_pairs: when > 0, also skip the body pairs in collision in every one of
+            this many random poses within the limits (an artifact of the boxes; MoveIt's
+            "always in collision" rule). 0: off.
 
     Raises:
         ModelError: naming the file, the element (with its line) and what is wrong.
-        InputError: a held value that is not a finite number.
+        InputError: a held value that is not a finite number; a negative
+            ``skip_colliding_pairs``.
     """
     h: dict[str, float] = {}
     for name, v in (held or {}).items():
@@ -73,6 +86,15 @@ def import_urdf(
         if not math.isfinite(x):
             raise InputError(f"held: joint {name!r}: the value must be finite, got {x}")
         h[str(name)] = x
+    n = operator.index(skip_colliding_pairs)
+    if n < 0:
+        raise InputError(f"skip_colliding_pairs: expected a number of samples >= 0, got {n}")
+    srdf_path = srdf_text = None
+    if isinstance(srdf, str) and srdf.lstrip().startswith("<"):
+        srdf_text = srdf
+    elif srdf is not None:
+        srdf_path = os.fspath(srdf)
     native, text, notes, held_at, bodies = _native.import_urdf(
-        os.fspath(path), base_link, tip_link, h, [os.fspath(p) for p in package_paths], bool(skip_missing_meshes))
+        os.fspath(path), base_link, tip_link, h, [os.fspath(p) for p in package_paths], bool(skip_missing_meshes),
+        srdf_path, srdf_text, n)
     return ImportedUrdf(Robot(native), text, list(notes), dict(held_at), {b: list(ls) for b, ls in bodies})

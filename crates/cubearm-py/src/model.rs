@@ -192,6 +192,18 @@ impl PyRobot {
                 None => d.set_item("payload", py.None())?,
             }
             d.set_item("base_boxes", boxes_list(py, &r.base_boxes)?)?;
+            let skip: Vec<(String, String, String)> = r
+                .skip_pairs
+                .iter()
+                .map(|p| {
+                    (
+                        cubearm::model::body_name(p.bodies[0]),
+                        cubearm::model::body_name(p.bodies[1]),
+                        p.reason.clone(),
+                    )
+                })
+                .collect();
+            d.set_item("skip_pairs", skip)?;
             Ok(d)
         })
     }

@@ -4,6 +4,7 @@ use crate::errors::{guard, input, to_py};
 use crate::model::PyRobot;
 use cubearm::urdf::import::{import_urdf_file, UrdfOptions};
 use cubearm::urdf::robot_file::imported_robot_file;
+use cubearm::urdf::srdf::Srdf;
 use cubearm::urdf::MissingMesh;
 use cubearm::Robot;
 use pyo3::prelude::*;
@@ -27,8 +28,11 @@ fn to_urdf(py: Python<'_>, robot: &PyRobot) -> PyResult<String> {
 
 /// Imports the serial chain of a URDF file: (robot, text of its robot file, notes, the joints off
 /// the chain with the value each is held at, the URDF links of each body: `base`, `link1`, ...).
+/// `srdf` is an SRDF file, `srdf_text` SRDF text (not both); `skip_colliding_samples` > 0 also
+/// skips the body pairs in collision in every one of that many random poses.
 #[pyfunction]
-#[pyo3(signature = (path, base_link = None, tip_link = None, held = None, package_paths = None, skip_missing_meshes = false))]
+#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (path, base_link = None, tip_link = None, held = None, package_paths = None, skip_missing_meshes = false, srdf = None, srdf_text = None, skip_colliding_samples = 0))]
 fn import_urdf(
     py: Python<'_>,
     path: &str,
@@ -37,6 +41,9 @@ fn import_urdf(
     held: Option<BTreeMap<String, f64>>,
     package_paths: Option<Vec<String>>,
     skip_missing_meshes: bool,
+    srdf: Option<String>,
+    srdf_text: Option<String>,
+    skip_colliding_samples: usize,
 ) -> PyResult<Imported> {
     guard(py, || {
         let held_joints = held.unwrap_or_default();
@@ -46,6 +53,14 @@ fn import_urdf(
                 format!("held: joint {name:?}: the value must be finite, got {v}"),
             ));
         }
+        let srdf = match (srdf, srdf_text) {
+            (Some(_), Some(_)) => {
+                return Err(input(py, "give srdf (a file) or srdf_text, not both".to_string()))
+            }
+            (Some(p), None) => Some(Srdf::Path(PathBuf::from(p))),
+            (None, Some(t)) => Some(Srdf::Text(t)),
+            (None, None) => None,
+        };
         let options = UrdfOptions {
             base_link,
             tip_link,
@@ -60,6 +75,8 @@ fn import_urdf(
             } else {
                 MissingMesh::Error
             },
+            srdf,
+            always_colliding_samples: skip_colliding_samples,
         };
         let arm = import_urdf_file(Path::new(path), &options).map_err(|e| to_py(py, e))?;
         let (model, text) = imported_robot_file(&arm).map_err(|e| to_py(py, e))?;

@@ -21,6 +21,7 @@
 //! assert!(intersect_obb_obb(&table, &cube, 0.01)); // 5 mm apart
 //! ```
 
+mod always_colliding;
 mod ball;
 mod body;
 mod box_id;
@@ -38,6 +39,7 @@ mod skip_reason;
 mod skipped_pair;
 mod trajectory_hit;
 
+pub use always_colliding::always_colliding_pairs;
 pub use body::Body;
 pub use box_id::BoxId;
 pub use box_pair::BoxPair;

@@ -24,7 +24,7 @@ mod motor_current;
 mod powercube;
 mod powercube_config;
 mod ramp;
-mod rng;
+pub(crate) mod rng;
 mod servo;
 
 pub use bus::{BusClock, BusTiming, PAPER_PERIOD};

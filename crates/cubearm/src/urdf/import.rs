@@ -20,7 +20,7 @@ use super::srdf::{map_to_bodies, parse_srdf, srdf_beside, srdf_text, Srdf};
 use super::tree::Tree;
 use crate::error::{Error, Result};
 use crate::kinematics::Frame;
-use crate::model::{Friction, Inertial, MdhRow, Obb, SkipPair};
+use crate::model::{body_name, Friction, Inertial, MdhRow, Obb, SkipPair};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -44,6 +44,10 @@ pub struct UrdfOptions {
     /// [`ImportedArm::skip_pairs`]); default none (an SRDF beside the URDF file is named in the
     /// notes, not read).
     pub srdf: Option<Srdf>,
+    /// When > 0, also skip the body pairs in collision at every one of this many random
+    /// configurations within the limits ([`crate::collision::always_colliding_pairs`], seed
+    /// 1): an artifact of the boxes. Default 0 (off).
+    pub always_colliding_samples: usize,
 }
 
 /// The kind of a chain joint.
@@ -382,7 +386,7 @@ pub fn import_urdf_str(
     let last_in_mdh = fitted.frames[ch.joints.len() - 1]
         .inverse()
         .compose(&last.world);
-    Ok(ImportedArm {
+    let mut arm = ImportedArm {
         name: if doc.name.is_empty() {
             Path::new(origin)
                 .file_stem()
@@ -405,7 +409,36 @@ pub fn import_urdf_str(
         held_joints: ch.held.clone(),
         skip_pairs,
         notes,
-    })
+    };
+    if options.always_colliding_samples > 0 {
+        add_always_colliding(&mut arm, options.always_colliding_samples)?;
+    }
+    Ok(arm)
+}
+
+/// Appends the pairs in collision in every one of `samples` random poses to the arm's skipped
+/// pairs, with a note.
+fn add_always_colliding(arm: &mut ImportedArm, samples: usize) -> Result<()> {
+    let model = arm.to_model()?;
+    let always = crate::collision::always_colliding_pairs(&model, samples, 1).map_err(|e| {
+        Error::Model {
+            origin: arm.source.clone(),
+            key: "always_colliding_samples".into(),
+            message: e.to_string(),
+        }
+    })?;
+    let names: Vec<String> = always
+        .iter()
+        .map(|p| format!("{}/{}", body_name(p.bodies[0]), body_name(p.bodies[1])))
+        .collect();
+    arm.notes.push(format!(
+        "{} body pairs in collision in every one of {samples} random poses skipped (an artifact of the boxes){}{}",
+        always.len(),
+        if names.is_empty() { "" } else { ": " },
+        names.join(", ")
+    ));
+    arm.skip_pairs.extend(always);
+    Ok(())
 }
 
 /// The skipped body pairs of [`ImportedArm::skip_pairs`]: the document's own, then the SRDF's.
