@@ -456,13 +456,11 @@ fn skip_pairs(
         body_of.extend(j.links.iter().map(|l| (l.as_str(), k + 1)));
     }
     let known = |l: &str| doc.links.iter().any(|x| x.name == l);
-    let as_written = |r: Option<&str>| r.unwrap_or("listed").to_string();
-    let mut out = map_to_bodies(&doc.disabled, &body_of, &known, &as_written, origin, notes);
+    let mut out = map_to_bodies(&doc.disabled, &body_of, &known, "", false, origin, notes);
     if let Some(srdf) = &options.srdf {
         let (text, srdf_origin) = srdf_text(srdf)?;
         let entries = parse_srdf(&text, &srdf_origin)?;
-        let label = |r: Option<&str>| format!("SRDF: {}", r.unwrap_or("listed"));
-        let listed = map_to_bodies(&entries, &body_of, &known, &label, &srdf_origin, notes);
+        let listed = map_to_bodies(&entries, &body_of, &known, "SRDF: ", true, &srdf_origin, notes);
         notes.push(format!(
             "{srdf_origin}: {} disable_collisions entries, {} body pairs skipped",
             entries.len(),

@@ -104,17 +104,20 @@ pub(crate) fn srdf_text(srdf: &Srdf) -> Result<(String, String)> {
 /// The entries as body pairs. `body_of` maps each URDF link on the chain to its body (0 base,
 /// `k` link `k`); `known` holds every link of the URDF. An entry naming a link off the chain, or
 /// two links of one body (merged by the import), is dropped with a note; entries that land on
-/// the same body pair are listed once, their reasons joined. `label(reason)` is the reason
-/// stored (e.g. `"SRDF: Never"`); pairs keep the order and the orientation of their first entry.
+/// the same body pair are listed once, their reasons joined (`"Never, Adjacent"`). The stored
+/// reason is `prefix` and the reasons (`"listed"` when an entry gives none). With `lower_first`
+/// the lower body comes first; otherwise the pair keeps its first entry's orientation (what a
+/// round trip of cubearm's own export needs). Pairs keep the order of their first entry.
 pub(crate) fn map_to_bodies(
     entries: &[Disabled],
     body_of: &HashMap<&str, usize>,
     known: &dyn Fn(&str) -> bool,
-    label: &dyn Fn(Option<&str>) -> String,
+    prefix: &str,
+    lower_first: bool,
     source: &str,
     notes: &mut Vec<String>,
 ) -> Vec<SkipPair> {
-    let mut out: Vec<SkipPair> = Vec::new();
+    let mut pairs: Vec<([usize; 2], Vec<String>)> = Vec::new();
     let (mut off_chain, mut same_body) = (Vec::new(), Vec::new());
     for d in entries {
         let name = || format!("{}/{}", d.link1, d.link2);
@@ -138,19 +141,27 @@ pub(crate) fn map_to_bodies(
             same_body.push(format!("{} ({})", name(), body_name(a)));
             continue;
         }
-        let reason = label(d.reason.as_deref());
-        match out.iter_mut().find(|p| p.ordered() == [a.min(b), a.max(b)]) {
-            Some(p) => {
-                if !p.reason.split(", ").any(|r| r == reason) {
-                    p.reason = format!("{}, {reason}", p.reason);
+        let reason = d.reason.clone().unwrap_or_else(|| "listed".into());
+        let key = [a.min(b), a.max(b)];
+        match pairs
+            .iter_mut()
+            .find(|(p, _)| [p[0].min(p[1]), p[0].max(p[1])] == key)
+        {
+            Some((_, reasons)) => {
+                if !reasons.contains(&reason) {
+                    reasons.push(reason);
                 }
             }
-            None => out.push(SkipPair {
-                bodies: [a, b],
-                reason,
-            }),
+            None => pairs.push((if lower_first { key } else { [a, b] }, vec![reason])),
         }
     }
+    let out = pairs
+        .into_iter()
+        .map(|(bodies, reasons)| SkipPair {
+            bodies,
+            reason: format!("{prefix}{}", reasons.join(", ")),
+        })
+        .collect();
     if !off_chain.is_empty() {
         notes.push(format!(
             "{source}: {} disable_collisions entries dropped, a link off the chain: {}",
@@ -182,4 +193,5 @@ pub fn srdf_beside(urdf: &Path) -> Option<PathBuf> {
     dirs.iter()
         .flat_map(|d| stems.iter().map(move |s| d.join(format!("{s}.srdf"))))
         .find(|p| p.is_file())
+        .map(|p| p.canonicalize().unwrap_or(p))
 }
