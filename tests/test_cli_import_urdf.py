@@ -125,3 +125,64 @@ def test_robot_show_of_a_urdf() -> None:
     same(cubearm.Robot.from_toml(p.stdout, "xarm7.toml").to_dict(), cubearm.Robot.from_urdf(xarm).to_dict())
     p = run("robot", "show", "--json", "--robot", str(xarm))
     assert p.returncode == 0 and '"dof": 7' in p.stdout, p.stderr
+
+
+def _splitmix64(seed: int):
+    """The core's SplitMix64 (plant/rng.rs), written again: the samples of --skip-colliding-pairs."""
+    state = seed
+    mask = (1 << 64) - 1
+    while True:
+        state = (state + 0x9E3779B97F4A7C15) & mask
+        z = state
+        z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) & mask
+        z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & mask
+        yield ((z ^ (z >> 31)) >> 11) / float(1 << 53)
+
+
+def test_srdf_and_always_colliding_pairs(tmp_path: Path) -> None:
+    srdf = UR5.parents[1] / "srdf" / "ur5.srdf"
+    out = tmp_path / "ur5.toml"
+    p = run("robot", "import-urdf", str(UR5), "-o", str(out), "--tip", "tool0", "--srdf", str(srdf))
+    assert p.returncode == 0, p.stderr
+    assert out.read_text().count("[[collision.skip]]") == 10
+    same(cubearm.Robot.from_file(out).to_dict(),
+         cubearm.Robot.from_urdf(UR5, tip_link="tool0", srdf=srdf).to_dict())
+    # SRDF text works as a path does
+    same(cubearm.Robot.from_urdf(UR5, tip_link="tool0", srdf=srdf.read_text()).skip_pairs,
+         [(a, b, "SRDF") for a, b, _ in cubearm.Robot.from_file(out).skip_pairs])
+    # without --srdf the SRDF beside the URDF is named, not read
+    p = run("robot", "import-urdf", str(UR5), "-o", str(out), "--tip", "tool0")
+    assert "an SRDF exists beside the URDF" in p.stderr and "ur5.srdf" in p.stderr
+    assert "[[collision.skip]]" not in out.read_text()
+
+    # --skip-colliding-pairs N: the pairs in collision at every one of the N poses the core
+    # samples (seed 1), found again here from the same samples with the robot without them
+    # (panda_collision's boxes over its capsules: link1/link3 and link3/link5 always touch)
+    n = 60
+    panda = urdf("panda_description/urdf/panda_collision.urdf")
+    p = run("robot", "import-urdf", str(panda), "-o", str(out), "--tip", "panda_hand_tcp",
+            "--skip-colliding-pairs", str(n))
+    assert p.returncode == 0, p.stderr
+    got = cubearm.Robot.from_file(out).skip_pairs
+    plain = cubearm.Robot.from_urdf(panda, tip_link="panda_hand_tcp")
+    g = _splitmix64(1)
+    lo = np.where(np.isfinite(plain.q_min), plain.q_min, -np.pi)
+    hi = np.where(np.isfinite(plain.q_max), plain.q_max, np.pi)
+    always: set[tuple[str, str]] | None = None
+    for _ in range(n):
+        q = np.array([lo[j] + (hi[j] - lo[j]) * next(g) for j in range(plain.dof)])
+        now = {(c.a_body, c.b_body) for c in plain.collisions(q)}
+        always = now if always is None else always & now
+    order = ["base"] + [f"link{k}" for k in range(1, plain.dof + 1)]
+    want = sorted(always or set(), key=lambda ab: (order.index(ab[0]), order.index(ab[1])))
+    assert [(a, b) for a, b, _ in got] == want
+    assert want, "panda_collision's boxes have pairs that always touch"
+    assert all(r == f"always in collision in {n} samples" for _, _, r in got)
+    print(f"panda_collision: always in collision in {n} samples: {want}")
+
+    for args, words in [(("--srdf", str(tmp_path / "none.srdf")), "none.srdf"),
+                        (("--skip-colliding-pairs", "-1"), "skip_colliding_pairs")]:
+        bad = tmp_path / "bad.toml"
+        p = run("robot", "import-urdf", str(UR5), "-o", str(bad), "--tip", "tool0", *args)
+        assert p.returncode == 2 and words in p.stderr and p.stderr.count("\n") == 1, p.stderr
+        assert not bad.exists()

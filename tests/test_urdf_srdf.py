@@ -85,7 +85,8 @@ def test_listed_pairs_are_the_srdf_pairs_mapped_to_bodies(arm: Arm) -> None:
     got = [frozenset(p[:2]) for p in imp.robot.skip_pairs]
     assert len(got) == len(set(got)), imp.robot.skip_pairs
     assert set(got) == expected_pairs(arm, imp)
-    assert all(p[2].startswith("SRDF: ") for p in imp.robot.skip_pairs)
+    name = Path(arm.srdf).name
+    assert all(p[2] == f"SRDF {name}" or p[2].startswith(f"SRDF {name}: ") for p in imp.robot.skip_pairs)
     assert without.robot.skip_pairs == []
     # an SRDF of the URDF's stem (example-robot-data drops "_robot") is named, not read
     stem = Path(arm.rel).stem
@@ -99,7 +100,7 @@ def test_listed_pairs_are_the_srdf_pairs_mapped_to_bodies(arm: Arm) -> None:
     pairs = imp.robot.collision_pairs()
     for s in pairs.skipped:
         if frozenset((s.a_body, s.b_body)) in listed and s.reason != "adjacent":
-            assert s.reason == "listed" and s.note is not None and s.note.startswith("SRDF: ")
+            assert s.reason == "listed" and s.note is not None and s.note.startswith("SRDF ")
     assert not any(frozenset((p.a_body, p.b_body)) in listed for p in pairs.tested)
 
 

@@ -64,7 +64,7 @@ def import_urdf(
             of failing.
         srdf: an SRDF file, or SRDF text (a string starting with ``<``): its
             ``<disable_collisions>`` become body pairs the self-collision check skips (reason
-            ``"SRDF: ..."``), each link mapped to the body it was merged into; entries naming a
+            ``"SRDF FILE: REASON"``), each link mapped to the body it was merged into; entries naming a
             link off the chain or two links of one body are dropped with a note. Without it, an
             SRDF found beside the URDF (or in a sibling ``srdf/`` folder) is named in the notes,
             not read.

@@ -129,7 +129,7 @@ pub struct ImportedArm {
     pub held_joints: Vec<(String, f64)>,
     /// Body pairs the self-collision check skips: the `<cubearm:disable_collisions>` of a
     /// cubearm export (reason as written), then the SRDF's `<disable_collisions>` (reason
-    /// `"SRDF: <its reason>"`), each URDF link mapped to the body it was merged into; entries
+    /// `"SRDF <file name>: <its reasons>"`, or `"SRDF <file name>"` when it gives none), each URDF link mapped to the body it was merged into; entries
     /// naming a link off the chain or two links of one body are dropped with a note.
     pub skip_pairs: Vec<SkipPair>,
     /// Choices made and things left out, one sentence each, for the user.
@@ -460,7 +460,14 @@ fn skip_pairs(
     if let Some(srdf) = &options.srdf {
         let (text, srdf_origin) = srdf_text(srdf)?;
         let entries = parse_srdf(&text, &srdf_origin)?;
-        let listed = map_to_bodies(&entries, &body_of, &known, "SRDF: ", true, &srdf_origin, notes);
+        let prefix = match srdf {
+            Srdf::Path(p) => format!(
+                "SRDF {}",
+                p.file_name().map_or(srdf_origin.clone(), |n| n.to_string_lossy().into_owned())
+            ),
+            Srdf::Text(_) => "SRDF".to_string(),
+        };
+        let listed = map_to_bodies(&entries, &body_of, &known, &prefix, true, &srdf_origin, notes);
         notes.push(format!(
             "{srdf_origin}: {} disable_collisions entries, {} body pairs skipped",
             entries.len(),

@@ -105,7 +105,8 @@ pub(crate) fn srdf_text(srdf: &Srdf) -> Result<(String, String)> {
 /// `k` link `k`); `known` holds every link of the URDF. An entry naming a link off the chain, or
 /// two links of one body (merged by the import), is dropped with a note; entries that land on
 /// the same body pair are listed once, their reasons joined (`"Never, Adjacent"`). The stored
-/// reason is `prefix` and the reasons (`"listed"` when an entry gives none). With `lower_first`
+/// reason is `"<prefix>: <reasons>"`, `prefix` alone when no entry gives one, or the reasons
+/// alone (`"listed"` if none) for an empty prefix. With `lower_first`
 /// the lower body comes first; otherwise the pair keeps its first entry's orientation (what a
 /// round trip of cubearm's own export needs). Pairs keep the order of their first entry.
 pub(crate) fn map_to_bodies(
@@ -117,7 +118,7 @@ pub(crate) fn map_to_bodies(
     source: &str,
     notes: &mut Vec<String>,
 ) -> Vec<SkipPair> {
-    let mut pairs: Vec<([usize; 2], Vec<String>)> = Vec::new();
+    let mut pairs: Vec<([usize; 2], Vec<Option<String>>)> = Vec::new();
     let (mut off_chain, mut same_body) = (Vec::new(), Vec::new());
     for d in entries {
         let name = || format!("{}/{}", d.link1, d.link2);
@@ -141,7 +142,7 @@ pub(crate) fn map_to_bodies(
             same_body.push(format!("{} ({})", name(), body_name(a)));
             continue;
         }
-        let reason = d.reason.clone().unwrap_or_else(|| "listed".into());
+        let reason = d.reason.clone();
         let key = [a.min(b), a.max(b)];
         match pairs
             .iter_mut()
@@ -157,9 +158,15 @@ pub(crate) fn map_to_bodies(
     }
     let out = pairs
         .into_iter()
-        .map(|(bodies, reasons)| SkipPair {
-            bodies,
-            reason: format!("{prefix}{}", reasons.join(", ")),
+        .map(|(bodies, reasons)| {
+            let given: Vec<String> = reasons.into_iter().flatten().collect();
+            let reason = match (prefix.is_empty(), given.is_empty()) {
+                (true, true) => "listed".to_string(),
+                (true, false) => given.join(", "),
+                (false, true) => prefix.to_string(),
+                (false, false) => format!("{prefix}: {}", given.join(", ")),
+            };
+            SkipPair { bodies, reason }
         })
         .collect();
     if !off_chain.is_empty() {
