@@ -55,7 +55,10 @@ fn import_urdf(
         }
         let srdf = match (srdf, srdf_text) {
             (Some(_), Some(_)) => {
-                return Err(input(py, "give srdf (a file) or srdf_text, not both".to_string()))
+                return Err(input(
+                    py,
+                    "give srdf (a file) or srdf_text, not both".to_string(),
+                ))
             }
             (Some(p), None) => Some(Srdf::Path(PathBuf::from(p))),
             (None, Some(t)) => Some(Srdf::Text(t)),

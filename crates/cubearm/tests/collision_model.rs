@@ -243,6 +243,8 @@ fn every_pair_is_listed_once_with_a_reason() {
             SkipReason::Unreachable { clearance } => {
                 assert!(b > a + 1 && clearance > model.options().min_clearance)
             }
+            // the built-in arm lists no pairs (tests/collision_skip.rs tests listed ones)
+            SkipReason::Listed { .. } => panic!("{s:?}: powercube6 lists no pairs"),
         }
     }
     for p in model.pairs() {

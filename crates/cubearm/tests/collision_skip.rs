@@ -170,9 +170,8 @@ fn listed_pairs_are_skipped_and_nothing_else_changes() {
     let with = CollisionModel::new(&with_list, CollisionOptions::default()).unwrap();
 
     // every box pair of a listed body pair moves from tested to Listed; the rest is identical
-    let is_listed = |a: Body, b: Body| {
-        listed.contains(&[a.chain_index().unwrap(), b.chain_index().unwrap()])
-    };
+    let is_listed =
+        |a: Body, b: Body| listed.contains(&[a.chain_index().unwrap(), b.chain_index().unwrap()]);
     let moved: Vec<_> = without
         .pairs()
         .iter()
@@ -195,10 +194,7 @@ fn listed_pairs_are_skipped_and_nothing_else_changes() {
             }
         );
     }
-    assert_eq!(
-        with.skipped().len(),
-        without.skipped().len() + moved.len()
-    );
+    assert_eq!(with.skipped().len(), without.skipped().len() + moved.len());
 
     // identity: the contacts with the list are those without it on non-listed body pairs, with
     // and without environment boxes (the environment is never affected)

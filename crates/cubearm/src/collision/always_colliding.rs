@@ -6,6 +6,10 @@ use crate::model::{Model, SkipPair};
 use crate::plant::rng::SplitMix64;
 use std::collections::BTreeSet;
 
+/// Most samples [`always_colliding_pairs`] takes: a million poses is far more than the rule needs
+/// (MoveIt's setup assistant defaults to 10,000) and bounds the time of a call (about a second).
+pub const MAX_ALWAYS_SAMPLES: usize = 1_000_000;
+
 /// The body pairs in collision at every one of `samples` random configurations within the
 /// joint limits (uniform per joint; a continuous joint over `[-pi, pi)`), with the reason
 /// `"always in collision in N samples"`. Pairs the model already skips (same body, adjacent,
@@ -15,14 +19,14 @@ use std::collections::BTreeSet;
 ///
 /// # Arguments
 /// * `model` - the arm.
-/// * `samples` - number of random configurations, >= 1.
+/// * `samples` - number of random configurations, 1 to [`MAX_ALWAYS_SAMPLES`].
 /// * `seed` - of the generator (SplitMix64): the same seed gives the same pairs.
 ///
 /// # Returns
 /// The pairs, lower body first, ordered by body.
 ///
 /// # Errors
-/// [`CollisionError::InvalidOption`] for `samples = 0`.
+/// [`CollisionError::InvalidOption`] for `samples` = 0 or above [`MAX_ALWAYS_SAMPLES`].
 ///
 /// # Example
 /// ```
@@ -35,11 +39,11 @@ pub fn always_colliding_pairs(
     samples: usize,
     seed: u64,
 ) -> Result<Vec<SkipPair>, CollisionError> {
-    if samples == 0 {
+    if !(1..=MAX_ALWAYS_SAMPLES).contains(&samples) {
         return Err(CollisionError::InvalidOption {
             name: "samples",
-            value: 0.0,
-            expected: ">= 1",
+            value: samples as f64,
+            expected: "1 to 1000000",
         });
     }
     let cm = CollisionModel::new(model, CollisionOptions::default())?;

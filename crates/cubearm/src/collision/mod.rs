@@ -39,7 +39,7 @@ mod skip_reason;
 mod skipped_pair;
 mod trajectory_hit;
 
-pub use always_colliding::always_colliding_pairs;
+pub use always_colliding::{always_colliding_pairs, MAX_ALWAYS_SAMPLES};
 pub use body::Body;
 pub use box_id::BoxId;
 pub use box_pair::BoxPair;

@@ -42,7 +42,10 @@ pub fn parse_body_name(name: &str, dof: usize) -> Result<usize, String> {
     if name == "base" {
         return Ok(0);
     }
-    match name.strip_prefix("link").and_then(|k| k.parse::<usize>().ok()) {
+    match name
+        .strip_prefix("link")
+        .and_then(|k| k.parse::<usize>().ok())
+    {
         Some(k) if (1..=dof).contains(&k) && name == format!("link{k}") => Ok(k),
         _ => Err(format!(
             "unknown body {name:?}: expected \"base\" or \"link1\" .. \"link{dof}\""

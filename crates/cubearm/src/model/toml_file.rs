@@ -287,18 +287,27 @@ fn skip_pairs(mut c: Section, dof: usize) -> Result<Vec<SkipPair>> {
                         format!("expected 2 body names, got {}", other.type_str()),
                     ))
                 }
-                None => return Err(s.err("bodies", "missing (e.g. bodies = [\"base\", \"link2\"])")),
+                None => {
+                    return Err(s.err("bodies", "missing (e.g. bodies = [\"base\", \"link2\"])"))
+                }
             };
             let mut pair = [0; 2];
             for (k, v) in bodies.iter().enumerate() {
                 let Value::String(name) = v else {
-                    return Err(s.err(&format!("bodies[{k}]"), format!("expected a string, got {}", v.type_str())));
+                    return Err(s.err(
+                        &format!("bodies[{k}]"),
+                        format!("expected a string, got {}", v.type_str()),
+                    ));
                 };
-                pair[k] = parse_body_name(name, dof).map_err(|m| s.err(&format!("bodies[{k}]"), m))?;
+                pair[k] =
+                    parse_body_name(name, dof).map_err(|m| s.err(&format!("bodies[{k}]"), m))?;
             }
             let reason = s.string("reason")?;
             s.finish(&["bodies", "reason"])?;
-            Ok(SkipPair { bodies: pair, reason })
+            Ok(SkipPair {
+                bodies: pair,
+                reason,
+            })
         })
         .collect()
 }

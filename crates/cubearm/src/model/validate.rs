@@ -80,23 +80,37 @@ impl Checker<'_> {
             if let Some(&k) = p.bodies.iter().find(|&&k| k > dof) {
                 return Err(self.err(
                     at("bodies"),
-                    format!("unknown body {:?}: the arm has links 1 to {dof}", body_name(k)),
+                    format!(
+                        "unknown body {:?}: the arm has links 1 to {dof}",
+                        body_name(k)
+                    ),
                 ));
             }
             let [a, b] = p.ordered();
             if a == b {
                 return Err(self.err(
                     at("bodies"),
-                    format!("a pair of {:?} with itself (boxes on one body are never tested)", body_name(a)),
+                    format!(
+                        "a pair of {:?} with itself (boxes on one body are never tested)",
+                        body_name(a)
+                    ),
                 ));
             }
             if p.reason.trim().is_empty() {
-                return Err(self.err(at("reason"), "must not be empty: say why the pair never needs testing"));
+                return Err(self.err(
+                    at("reason"),
+                    "must not be empty: say why the pair never needs testing",
+                ));
             }
             if let Some(k) = pairs[..i].iter().position(|o| o.ordered() == [a, b]) {
                 return Err(self.err(
                     at("bodies"),
-                    format!("{:?} and {:?} are already collision.skip {}", body_name(a), body_name(b), k + 1),
+                    format!(
+                        "{:?} and {:?} are already collision.skip {}",
+                        body_name(a),
+                        body_name(b),
+                        k + 1
+                    ),
                 ));
             }
         }

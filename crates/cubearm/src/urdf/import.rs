@@ -420,13 +420,12 @@ pub fn import_urdf_str(
 /// pairs, with a note.
 fn add_always_colliding(arm: &mut ImportedArm, samples: usize) -> Result<()> {
     let model = arm.to_model()?;
-    let always = crate::collision::always_colliding_pairs(&model, samples, 1).map_err(|e| {
-        Error::Model {
+    let always =
+        crate::collision::always_colliding_pairs(&model, samples, 1).map_err(|e| Error::Model {
             origin: arm.source.clone(),
             key: "always_colliding_samples".into(),
             message: e.to_string(),
-        }
-    })?;
+        })?;
     let names: Vec<String> = always
         .iter()
         .map(|p| format!("{}/{}", body_name(p.bodies[0]), body_name(p.bodies[1])))
@@ -463,11 +462,20 @@ fn skip_pairs(
         let prefix = match srdf {
             Srdf::Path(p) => format!(
                 "SRDF {}",
-                p.file_name().map_or(srdf_origin.clone(), |n| n.to_string_lossy().into_owned())
+                p.file_name()
+                    .map_or(srdf_origin.clone(), |n| n.to_string_lossy().into_owned())
             ),
             Srdf::Text(_) => "SRDF".to_string(),
         };
-        let listed = map_to_bodies(&entries, &body_of, &known, &prefix, true, &srdf_origin, notes);
+        let listed = map_to_bodies(
+            &entries,
+            &body_of,
+            &known,
+            &prefix,
+            true,
+            &srdf_origin,
+            notes,
+        );
         notes.push(format!(
             "{srdf_origin}: {} disable_collisions entries, {} body pairs skipped",
             entries.len(),

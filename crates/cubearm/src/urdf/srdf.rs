@@ -41,11 +41,13 @@ pub(crate) fn disabled_in(
     }) {
         let line = doc.text_pos_at(e.range().start).row;
         let attr = |a: &str| {
-            e.attribute(a).map(str::to_string).ok_or_else(|| Error::Model {
-                origin: origin.to_string(),
-                key: format!("line {line} <disable_collisions> {a}"),
-                message: "missing".into(),
-            })
+            e.attribute(a)
+                .map(str::to_string)
+                .ok_or_else(|| Error::Model {
+                    origin: origin.to_string(),
+                    key: format!("line {line} <disable_collisions> {a}"),
+                    message: "missing".into(),
+                })
         };
         out.push(Disabled {
             link1: attr("link1")?,
