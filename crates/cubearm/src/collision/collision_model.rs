@@ -80,7 +80,8 @@ struct Row {
 ///   The proof covers the joint limits widened by `options.limit_padding`; a check at a
 ///   configuration more than half the padding outside the limits, or with a margin of at least
 ///   `clearance / sqrt(3)` (where the grown boxes of [`intersect_obb_obb`] could meet), tests
-///   that pair as well, so every check answers exactly as testing all non-adjacent pairs would.
+///   that pair as well, so every check answers exactly as testing all non-adjacent, non-listed
+///   pairs would.
 ///
 /// # Example
 /// ```

@@ -4,7 +4,8 @@
 //! frame, `[[joint.box]]` in link frame `i`), placed through forward kinematics. Two boxes are in
 //! collision when they come closer than a margin; the test is the separating axis test
 //! ([`intersect_obb_obb`]). A [`CollisionModel`] decides once which pairs need testing (not the
-//! same body, not adjacent bodies, not provably apart within the joint limits), then checks
+//! same body, not adjacent bodies, not listed by the robot file's `[[collision.skip]]`, not
+//! provably apart within the joint limits), then checks
 //! configurations ([`CollisionModel::check`], [`CollisionModel::collisions`]) and whole
 //! trajectories ([`first_collision_along_trajectory`]) against itself and environment boxes.
 //!
