@@ -48,3 +48,19 @@ pub(crate) fn check_finite(what: &str, values: &[f64]) -> Result<()> {
         ))),
     }
 }
+
+/// The text of a file (a robot file, a URDF, an SRDF) and its name for error messages.
+///
+/// # Errors
+/// [`Error::Model`] naming the file, key `(file)`, with the system's reason.
+pub(crate) fn read_text_file(path: &std::path::Path) -> Result<(String, String)> {
+    let origin = path.display().to_string();
+    match std::fs::read_to_string(path) {
+        Ok(text) => Ok((text, origin)),
+        Err(e) => Err(Error::Model {
+            origin,
+            key: "(file)".into(),
+            message: e.to_string(),
+        }),
+    }
+}

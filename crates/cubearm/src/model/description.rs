@@ -161,12 +161,7 @@ impl Model {
     /// # Errors
     /// [`Error::Model`] for an unreadable file and everything [`Model::from_toml`] refuses.
     pub fn from_file(path: &std::path::Path) -> Result<Model> {
-        let origin = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| Error::Model {
-            origin: origin.clone(),
-            key: "(file)".into(),
-            message: e.to_string(),
-        })?;
+        let (text, origin) = crate::error::read_text_file(path)?;
         Self::from_toml(&text, &origin)
     }
 }

@@ -155,12 +155,7 @@ fn semi_definite(i: &nalgebra::Matrix3<f64>) -> bool {
 /// # Errors
 /// [`Error::Model`] naming the file, the element (with its line) and what is wrong.
 pub fn import_urdf_file(path: &Path, options: &UrdfOptions) -> Result<ImportedArm> {
-    let origin = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| Error::Model {
-        origin: origin.clone(),
-        key: "(file)".into(),
-        message: e.to_string(),
-    })?;
+    let (text, origin) = crate::error::read_text_file(path)?;
     let dir = path.parent().map(|d| {
         if d.as_os_str().is_empty() {
             Path::new(".")

@@ -91,15 +91,7 @@ pub(crate) fn parse_srdf(text: &str, origin: &str) -> Result<Vec<Disabled>> {
 pub(crate) fn srdf_text(srdf: &Srdf) -> Result<(String, String)> {
     match srdf {
         Srdf::Text(t) => Ok((t.clone(), "<srdf>".into())),
-        Srdf::Path(p) => {
-            let origin = p.display().to_string();
-            let text = std::fs::read_to_string(p).map_err(|e| Error::Model {
-                origin: origin.clone(),
-                key: "(file)".into(),
-                message: e.to_string(),
-            })?;
-            Ok((text, origin))
-        }
+        Srdf::Path(p) => crate::error::read_text_file(p),
     }
 }
 
