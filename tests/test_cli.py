@@ -186,14 +186,16 @@ def test_demo_runs_an_imported_urdf_arm_with_its_cartesian_task(tmp_path: Path) 
     from _robot_data import ROBOTS, urdf
 
     path = urdf("ur_description/urdf/ur5_robot.urdf")
+    srdf = urdf("ur_description/srdf/ur5.srdf")
     example = Path(__file__).resolve().parents[1] / "examples" / "ur5_pick_place.toml"
-    p = run("demo", "--robot", str(path), "--tip", "tool0", "--task", str(example), "--out", str(tmp_path / "out"),
-            "--quiet")
+    p = run("demo", "--robot", str(path), "--tip", "tool0", "--srdf", str(srdf), "--task", str(example),
+            "--out", str(tmp_path / "out"), "--quiet")
     assert p.returncode == 0, p.stderr
     out = tmp_path / "out"
     report = (out / "report.md").read_text()
     assert "inverse kinematics: three_parallel" in report and "No current limit" in report
-    robot = cubearm.Robot.from_urdf(path, tip_link="tool0", package_paths=[ROBOTS.parent])
+    robot = cubearm.Robot.from_urdf(path, tip_link="tool0", srdf=srdf, package_paths=[ROBOTS.parent])
+    assert len(robot.skip_pairs) > 0
     task = load_task(example)
     direct = cubearm.plan_task(robot, task)
     traj = cubearm.Trajectory.from_json((out / "trajectory.json").read_text(), robot)
@@ -203,3 +205,7 @@ def test_demo_runs_an_imported_urdf_arm_with_its_cartesian_task(tmp_path: Path) 
     assert (out / "fig4.png").stat().st_size > 0 and not (out / "fig5.png").exists()
     q = run("demo", "--robot", str(path), "--task", str(example), "--out", str(tmp_path / "out2"))
     assert q.returncode == 2 and "choose the tip link" in q.stderr and "--tip LINK" in q.stderr
+    # without the SRDF the coarse boxes collide at every solution: one readable line, not 256 solutions
+    r = run("demo", "--robot", str(path), "--tip", "tool0", "--task", str(example), "--out", str(tmp_path / "out3"))
+    assert r.returncode == 2 and "every one of its" in r.stderr and "more solutions" in r.stderr
+    assert len(r.stderr) < 1000 and not (tmp_path / "out3").exists()

@@ -620,6 +620,8 @@ def add_demo(sub: Any, common: argparse.ArgumentParser) -> None:
     d.add_argument("--robot", default=None,
                    help=f"built-in robot ({', '.join(builtin_names())}), a robot file or a URDF (default: the task's arm)")
     d.add_argument("--tip", default=None, metavar="LINK", help="with a URDF --robot: the tip link (the tool frame)")
+    d.add_argument("--srdf", default=None, metavar="FILE",
+                   help="with a URDF --robot: its SRDF (the body pairs the self-collision check skips)")
     d.add_argument("--task", default=None, help="a task file (default: the built-in pick-and-place task of the paper's arm)")
     d.add_argument("--out", default="out", help="output folder (default out/)")
     d.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -629,7 +631,7 @@ def add_demo(sub: Any, common: argparse.ArgumentParser) -> None:
 def cmd_demo(args: argparse.Namespace) -> int:
     from .demo import run_demo
 
-    return run_demo(Path(args.out), robot_name=args.robot, quiet=args.quiet, task_path=args.task, tip_link=args.tip)
+    return run_demo(Path(args.out), robot_name=args.robot, quiet=args.quiet, task_path=args.task, tip_link=args.tip, srdf=args.srdf)
 
 
 def add_batch(sub: Any, common: argparse.ArgumentParser) -> None:

@@ -46,7 +46,7 @@ def _fmt(a: Any, p: int = 4) -> str:
 
 
 def run_demo(out: Path, robot_name: str | None = None, quiet: bool = False, task_path: str | None = None,
-             tip_link: str | None = None) -> int:
+             tip_link: str | None = None, srdf: str | None = None) -> int:
     """Runs the demo and writes the report into ``out``; returns the exit status.
 
     Args:
@@ -58,13 +58,17 @@ def run_demo(out: Path, robot_name: str | None = None, quiet: bool = False, task
             the paper's arm).
         tip_link: with a URDF ``robot_name``, the tip link (the tool frame; default: the single
             leaf link).
+        srdf: with a URDF ``robot_name``, its SRDF (the pairs the self-collision check skips).
     """
     from .errors import InputError
 
-    if tip_link is not None and not (robot_name or "").lower().endswith(".urdf"):
+    urdf = (robot_name or "").lower().endswith(".urdf")
+    if tip_link is not None and not urdf:
         raise InputError("--tip LINK chooses the tip link of a URDF; give --robot ARM.urdf with it")
+    if srdf is not None and not urdf:
+        raise InputError("--srdf FILE goes with a URDF; give --robot ARM.urdf with it")
     with stages(STAGES, quiet) as st:
-        return _run(out, robot_name, st, task_path, tip_link)
+        return _run(out, robot_name, st, task_path, tip_link, srdf)
 
 
 def _load_task(robot: Robot | None, task_path: str | None) -> Any:
@@ -94,7 +98,8 @@ def _unit(robot: Robot, j: int) -> tuple[float, str]:
     return (1e3, "mm") if robot.joint_kinds[j] == "prismatic" else (180.0 / np.pi, "deg")
 
 
-def _run(out: Path, robot_name: str | None, st: Stages, task_path: str | None, tip_link: str | None) -> int:
+def _run(out: Path, robot_name: str | None, st: Stages, task_path: str | None, tip_link: str | None,
+         srdf: str | None) -> int:
     from .control import PAPER_PERIOD, PAPER_POLES, design_gains
     from .report.document import write_report
     from .report.fig2 import fig2
@@ -114,7 +119,10 @@ def _run(out: Path, robot_name: str | None, st: Stages, task_path: str | None, t
         from .errors import CubearmError
 
         try:
-            given = Robot.from_urdf(robot_name, tip_link=tip_link) if tip_link else Robot.load(robot_name)
+            if tip_link is not None or srdf is not None:
+                given = Robot.from_urdf(robot_name, tip_link=tip_link, srdf=srdf)
+            else:
+                given = Robot.load(robot_name)
         except CubearmError as e:
             if "choose the tip link" in str(e):
                 raise type(e)(f"{e} (cubearm demo --tip LINK)") from None

@@ -123,11 +123,15 @@ def _metric(robot: Robot, distance: str) -> Array:
     raise PlanningError(f"distance must be 'joint' or 'weighted', got {distance!r}")
 
 
-def _pairs_text(pairs: list[list[Contact]], limit: int = 3) -> str:
+def _pairs_text(pairs: list[list[Contact]], limit: int = 3, solutions: int = 3) -> str:
+    """The colliding pairs of the first ``solutions`` solutions (an arm may have hundreds: the
+    message stays one readable line; the error's ``pairs`` keeps them all)."""
     parts = []
-    for k, ps in enumerate(pairs):
+    for k, ps in enumerate(pairs[:solutions]):
         shown = ", ".join(str(p) for p in ps[:limit]) + (f" and {len(ps) - limit} more" if len(ps) > limit else "")
         parts.append(f"solution {k + 1}: {shown}")
+    if len(pairs) > solutions:
+        parts.append(f"and {len(pairs) - solutions} more solutions")
     return "; ".join(parts)
 
 
