@@ -34,7 +34,7 @@ import pyarrow as pa
 
 from ..errors import CubearmError, InputError
 from ..progress import bar
-from .job import CHECK_RATE_HZ, Job, Outcome, make_job, run_job
+from .job import CHECK_RATE_HZ, Job, Outcome, make_job, run_job, run_jobs
 from .store import Store, table
 from .sweep import Point, expand
 
@@ -48,6 +48,22 @@ QUIET_CONFIG = {
     "distributed.admin.system-monitor.interval": "2s",  # CPU, memory, network use, every 0.5 s
     "distributed.worker.memory.monitor-interval": "1s",  # the worker's memory, every 0.1 s
 }
+
+
+#: Most jobs in one Dask task. A task costs the cluster a few ms of CPU (scheduling, transfer,
+#: the worker's bookkeeping) besides the job: measured on 2 cores with 48 pick-and-place jobs of
+#: ~50 ms, one job per task gave 67.3 ms of cluster CPU per job against 50.7 ms in one process
+#: (throughput ratio 0.711). Chunks of jobs amortise it; about eight chunks per worker keep the
+#: load balanced at the end of a batch (same 48 jobs, chunks of 3: ratio 0.832, 0.92 by CPU).
+MAX_CHUNK = 16
+CHUNKS_PER_WORKER = 8
+
+
+def chunks(jobs: Sequence[Job], workers: int) -> list[list[Job]]:
+    """``jobs`` in consecutive chunks of equal size (the last may be shorter): about
+    :data:`CHUNKS_PER_WORKER` per worker, at most :data:`MAX_CHUNK` jobs each."""
+    size = max(1, min(MAX_CHUNK, -(-len(jobs) // (CHUNKS_PER_WORKER * max(workers, 1)))))
+    return [list(jobs[i:i + size]) for i in range(0, len(jobs), size)]
 
 
 @dataclass
@@ -228,18 +244,21 @@ def _run_dask(jobs: list[Job], client: Any, workers: int | None, keep: Callable[
     else:
         c = client
     try:
-        by_key = {f"cubearm-batch-{j.key}": j for j in jobs}
-        futures = [c.submit(run_job, j, key=k, pure=False) for k, j in by_key.items()]
+        n_workers = len(c.scheduler_info().get("workers", {})) or workers or _cores()
+        # one task per chunk of jobs, keyed by its jobs (a rerun of the same jobs is the same task)
+        by_key = {f"cubearm-batch-{ch[0].key}-{len(ch)}": ch for ch in chunks(jobs, n_workers)}
+        futures = [c.submit(run_jobs, ch, key=k, pure=False) for k, ch in by_key.items()]
         try:
             for fut in as_completed(futures):
-                j = by_key[fut.key]
+                ch = by_key[fut.key]
                 if fut.status == "finished":
-                    keep(fut.result())
-                elif fut.status == "error":  # the job never raises: this is the cluster giving up on it
+                    for o in fut.result():
+                        keep(o)
+                elif fut.status == "error":  # the jobs never raise: this is the cluster giving up on them
                     err = fut.exception()
-                    lost.append(Lost(j.path, j.point, f"{type(err).__name__}: {err}"))
+                    lost += [Lost(j.path, j.point, f"{type(err).__name__}: {err}") for j in ch]
                 else:
-                    lost.append(Lost(j.path, j.point, f"the cluster lost it ({fut.status})"))
+                    lost += [Lost(j.path, j.point, f"the cluster lost it ({fut.status})") for j in ch]
                 fut.release()
         except BaseException:
             c.cancel(futures)

@@ -119,6 +119,12 @@ def trajectory_json(traj: Any) -> str:
     return str(t.to_json())
 
 
+def run_jobs(jobs: list[Job]) -> list[Outcome]:
+    """Runs a chunk of jobs one after another (one Dask task; see
+    :data:`cubearm.batch.engine.MAX_CHUNK`)."""
+    return [run_job(j) for j in jobs]
+
+
 def run_job(job: Job) -> Outcome:
     """Runs one job: parse -> IK -> plan -> collision check -> dense check. A failure of the
     task (bad file, unreachable target, collision, no feasible plan, or a bug) is recorded in
