@@ -68,6 +68,8 @@ KT, KJ = 10.0, 1.0
 TARGET_TIME_8 = 5e-3  # s, 6 x 8 solve
 TARGET_SPEEDUP = 10.0
 TC_MAX_ITER = 100  # plan(max_iter=...): trust-constr gets 20x that many iterations
+#: Sections (a)-(c) time the paper's class with its candidate current rows: the baseline's problem.
+PAPER = {"method": "paper", "current_mode": "candidates"}
 
 
 # -- the baseline: NumPy spline + constraints, SciPy SLSQP with finite differences -----------------
@@ -263,10 +265,14 @@ def main() -> int:
     ap.add_argument("--no-trust-constr", action="store_true")
     ap.add_argument("--trust-constr-max", type=int, default=16,
                     help="largest via count for the trust-constr comparison (it is slow: minutes at 16)")
+    ap.add_argument("--quick", action="store_true",
+                    help="CI mode: sizes 3,5,8, one repeat, no trust-constr, no peers")
     ap.add_argument("--no-peers", action="store_true")
     ap.add_argument("--peers-max", type=int, default=16,
                     help="largest via count for the peers (the direct-transcription solve takes seconds)")
     args = ap.parse_args()
+    if args.quick:
+        args.sizes, args.repeats, args.no_trust_constr, args.no_peers = "3,5,8", 1, True, True
     sizes = [int(x) for x in args.sizes.split(",")]
     env = ", ".join(f"{k}={os.environ.get(k, '(unset)')}" for k in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS"))
     print(f"python {platform.python_version()}, numpy {np.__version__}, scipy {scipy.__version__}, "
@@ -309,7 +315,7 @@ def main() -> int:
             solve, wall, check = [], [], []
             for _ in range(args.repeats):
                 t0 = time.perf_counter()
-                t = cubearm.plan(robot, via, current_limit=CURRENT_LIMIT)
+                t = cubearm.plan(robot, via, current_limit=CURRENT_LIMIT, **PAPER)
                 wall.append(time.perf_counter() - t0)
                 solve.append(t.stats["solve_time_s"])
                 check.append(t.stats["check_time_s"])
@@ -323,7 +329,7 @@ def main() -> int:
                     p.evaluate(hb)
                 ev.append((time.perf_counter() - t0) / reps)
             rows = dict(p.layout())["current"][1]
-            r = {"solve": median(solve), "wall": median(wall), "iter": t.stats["iterations_all_attempts"],
+            r = {"solve": median(solve), "wall": median(wall), "iter": t.stats["iterations"],
                  "eval": median(ev), "obj": t.stats["objective_before_repair"], "check": median(check),
                  "scale": t.stats["repair_scale"], "final": t.objective}
             res[n] = r
@@ -365,13 +371,40 @@ def main() -> int:
                 via = sets[n][0]
                 t0 = time.perf_counter()
                 try:
-                    c = cubearm.plan(robot, via, current_limit=CURRENT_LIMIT, solver="trust-constr", max_iter=TC_MAX_ITER)
+                    c = cubearm.plan(robot, via, current_limit=CURRENT_LIMIT, solver="trust-constr", max_iter=TC_MAX_ITER, **PAPER)
                 except PlanningError as e:
                     print(f"{n:4d} {ms(res[n]['solve'])} PlanningError after {time.perf_counter() - t0:.2f} s: {e}")
                     continue
                 fo = c.stats["objective_before_repair"]
                 print(f"{n:4d} {ms(res[n]['solve'])} {ms(c.stats['solve_time_s'])} {c.stats['iterations']:5d} "
                       f"{fo:12.4f} {fo / res[n]['obj'] - 1:15.2e}")
+
+        print("\n(e) the whole plan() call: Rust SQP (default, one native call) against the SciPy path of the "
+              "same problem (solver='slsqp'), same run, medians; default class (knots) and paper class")
+        print(f"{'via':>4} {'limit':>6} {'method':>7} {'sqp wall':>12} {'iter':>5} {'slsqp wall':>12} {'iter':>5} "
+              f"{'ratio':>7} {'obj sqp/slsqp':>14} {'duration':>9}")
+        for n in sizes:
+            via = sets[n][0]
+            for limit in (None, CURRENT_LIMIT):
+                for method in ("knots", "paper"):
+                    row = {}
+                    for solver in ("sqp", "slsqp"):
+                        walls, t = [], None
+                        for _ in range(args.repeats if solver == "sqp" else max(1, args.repeats // 5)):
+                            t0 = time.perf_counter()
+                            try:
+                                t = cubearm.plan(robot, via, current_limit=limit, method=method, solver=solver)
+                            except PlanningError as e:
+                                t = None
+                                print(f"{n:4d} {str(limit):>6} {method:>7} {solver}: PlanningError {e}")
+                                break
+                            walls.append(time.perf_counter() - t0)
+                        row[solver] = (median(walls), t) if t is not None else None
+                    if row.get("sqp") and row.get("slsqp"):
+                        (ws, ts), (wq, tq) = row["sqp"], row["slsqp"]
+                        print(f"{n:4d} {str(limit):>6} {method:>7} {ms(ws)} {ts.stats['iterations']:5d} {ms(wq)} "
+                              f"{tq.stats['iterations']:5d} {wq / ws:6.1f}x {ts.objective / tq.objective:14.6f} "
+                              f"{ts.duration:9.3f}")
 
         if not args.no_peers:
             print("\n(d) the planning peers on the same via sets (bench/plan_peers.py)", end="")

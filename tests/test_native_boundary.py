@@ -130,6 +130,9 @@ CASES: dict[str, tuple[Callable[[], Callable[..., Any]], list[Any]]] = {
     "PlanProblem.evaluate": (lambda: problem().evaluate, [[0.5, 0.5, 0.5]]),
     "PlanProblem.t_star": (lambda: problem().t_star, []),
     "PlanProblem.spline": (lambda: problem().spline, []),
+    "PlanProblem.row_name": (lambda: problem().row_name, [0]),
+    "plan": (lambda: _native.plan, [R, VIA, LIM, 25.0, 10.0, 1.0, "knots", 3, "exact", 4, True, None, 50, 1000.0]),
+    "spline_refine": (lambda: _native.spline_refine, [spline(), 3]),
     "PowerCubeArm": (lambda: _native.PowerCubeArm, [R, Q.tolist(), 0, False, [1.0] * 6, [0.05] * 6, [10.0] * 6]),
     "PowerCubeArm.command_current": (lambda: _native.PowerCubeArm(R, Q.tolist()).command_current, [0, 2.0]),
     "PowerCubeArm.set_loaded": (lambda: _native.PowerCubeArm(R, Q.tolist()).set_loaded, [False]),
@@ -141,8 +144,9 @@ CASES: dict[str, tuple[Callable[[], Callable[..., Any]], list[Any]]] = {
 #: Read-only properties: (make the object, names).
 PROPERTIES = {
     "Robot": (lambda: R, ["dof", "ik_class", "has_motor_model"]),
-    "Spline": (spline, ["knot_times", "h", "duration", "knot_positions", "knot_accelerations"]),
-    "PlanProblem": (problem, ["n_vars"]),
+    "Spline": (spline, ["knot_times", "h", "duration", "knot_positions", "knot_accelerations", "inserted",
+                        "free", "via_knots"]),
+    "PlanProblem": (problem, ["n_vars", "n_intervals"]),
     "Trajectory": (trajectory, ["joints", "knot_times", "intervals", "knot_positions", "knot_accelerations", "via_knots",
                                 "duration", "is_paper_class"]),
     "PowerCubeArm": (lambda: _native.PowerCubeArm(R, Q.tolist()), ["time", "loaded"]),

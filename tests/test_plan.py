@@ -32,6 +32,9 @@ EXAMPLE = np.radians([[0, -60, -90, 0, -30, 0], [150, -110, -150, 120, 90, 150],
                       [-150, -200, -40, -150, -100, -160], [0, -60, -90, 0, -30, 0]])
 GEAR, KB, KM, IGAP = (R.actuator(k) for k in ("gear_ratio", "kb", "km", "igap"))
 TOL = 1e-6  # cubearm.plan.CHECK_TOL: a dense-check ratio up to 1 + TOL passes
+#: The paper's class with its candidate current rows: what the tests of the paper's method use
+#: (the default class with inserted knots is tested in test_plan_knots.py).
+PAPER = {"method": "paper", "current_mode": "candidates"}
 
 
 def problem(via: np.ndarray, current_limit: float | None = 25.0, mode: str = "candidates",
@@ -73,12 +76,12 @@ def _one_blas_thread() -> object:
 
 @pytest.fixture(scope="module")
 def example() -> Trajectory:
-    return cubearm.plan(R, EXAMPLE)
+    return cubearm.plan(R, EXAMPLE, **PAPER)
 
 
 @pytest.fixture(scope="module")
 def example_free() -> Trajectory:
-    return cubearm.plan(R, EXAMPLE, current_limit=None)
+    return cubearm.plan(R, EXAMPLE, current_limit=None, **PAPER)
 
 
 # -- gradients -----------------------------------------------------------------------------------
@@ -324,14 +327,14 @@ V5 = np.radians([[0, -90, -60, 0, 30, 0], [40, -120, -20, 60, 60, 90], [-30, -60
 @pytest.mark.parametrize("name,via,limit", [("example 25 A", EXAMPLE, 25.0), ("3 points 25 A", V3, 25.0),
                                             ("5 points, no current limit", V5, None)])
 def test_slsqp_matches_trust_constr_multistart(name: str, via: np.ndarray, limit: float | None) -> None:
-    s = cubearm.plan(R, via, current_limit=limit)
+    s = cubearm.plan(R, via, current_limit=limit, **PAPER)
     best = math.inf
     rng = np.random.default_rng(7)
     runs = 0
     for k in range(4):
         h0 = None if k == 0 else s.h * np.exp(rng.uniform(-1.0, 1.0, len(s.h)))
         try:
-            c = cubearm.plan(R, via, current_limit=limit, solver="trust-constr", h0=h0)
+            c = cubearm.plan(R, via, current_limit=limit, solver="trust-constr", h0=h0, **PAPER)
         except PlanningError:
             continue
         runs += 1
@@ -374,10 +377,10 @@ def test_larger_kJ_gives_no_larger_jerk_and_larger_kT_no_longer_time(limit: floa
     for kT and the duration."""
     jerk, duration = [], []
     for kJ in (1.0, 10.0, 100.0):
-        t = cubearm.plan(R, EXAMPLE, kJ=kJ, current_limit=limit)
+        t = cubearm.plan(R, EXAMPLE, kJ=kJ, current_limit=limit, **PAPER)
         jerk.append(float(traj_at(EXAMPLE, h_before_repair(t)).integrated_squared_jerk().sum()))
     for kT in (1.0, 10.0, 100.0):
-        t = cubearm.plan(R, EXAMPLE, kT=kT, current_limit=limit)
+        t = cubearm.plan(R, EXAMPLE, kT=kT, current_limit=limit, **PAPER)
         duration.append(float(h_before_repair(t).sum()))
     assert jerk[0] >= jerk[1] * (1 - 1e-6) and jerk[1] >= jerk[2] * (1 - 1e-6), jerk
     assert jerk[0] > 1.01 * jerk[2], jerk  # kJ does act
@@ -415,20 +418,6 @@ def test_slowdown_current_matches_the_slowed_trajectory(example: Trajectory) -> 
                 assert got <= limit + 1e-9, (limit, c, got, direct)
 
 
-def test_a_stalled_candidates_run_is_restarted() -> None:
-    """Seed 59 (10 via-points, bench/plan.py's kind of set): SLSQP on the paper's candidate rows reaches the iteration limit
-    (the rows jump when t*_i switches candidate); the restart from there converges, to an
-    objective below the dense mode's (whose rows are never weaker), and the result passes."""
-    rng = np.random.default_rng(59)
-    via = random_walk(R, int(rng.integers(4, 12)), rng)
-    t = cubearm.plan(R, via)
-    assert t.stats["current_mode"] == "candidates (restarted)"
-    assert t.stats["iterations_all_attempts"] > t.stats["iterations"]
-    dense = cubearm.plan(R, via, current_mode="dense")
-    assert t.stats["objective_before_repair"] <= dense.stats["objective_before_repair"]
-    assert max(independent_check(t)) <= 1 + TOL
-
-
 def test_stuck_case_start_is_feasible_and_dense_mode_solves_it() -> None:
     """The premise of the xfail below, asserted: h0 is feasible, and the dense current mode
     finds a trajectory, cheaper than h0."""
@@ -437,12 +426,12 @@ def test_stuck_case_start_is_feasible_and_dense_mode_solves_it() -> None:
     assert np.min(g) > 1e-3
     c = traj_at(STUCK_VIA, STUCK_H0).check(1000.0)
     assert max(max(c[k]) for k in ("velocity", "acceleration", "jerk", "position")) <= 1 and c["current"] <= 1
-    t = cubearm.plan(R, STUCK_VIA, current_mode="dense")
+    t = cubearm.plan(R, STUCK_VIA, current_mode="dense", method="paper")
     assert t.objective < f0 and t.check(1000.0)["current"] <= 1 + TOL
 
 
 def test_plan_from_a_feasible_start_returns_a_trajectory() -> None:
-    t = cubearm.plan(R, STUCK_VIA, h0=STUCK_H0)
+    t = cubearm.plan(R, STUCK_VIA, h0=STUCK_H0, **PAPER)
     assert t.check(1000.0)["current"] <= 1 + TOL
 
 
@@ -493,7 +482,7 @@ def test_candidate_method_against_the_dense_maximum() -> None:
     for seed in range(24):
         via = gap_case(seed)
         try:
-            t = cubearm.plan(R, via)
+            t = cubearm.plan(R, via, **PAPER)
         except PlanningError:
             continue
         if t.stats["current_mode"] != "candidates":
@@ -574,8 +563,12 @@ def test_bad_limits() -> None:
 def test_bad_settings() -> None:
     for v in (0.0, -3.0, np.nan, np.inf):
         raises(InputError, rf"current_limit must be finite and > 0 A \(or None\), got {v}", current_limit=v)
-    raises(InputError, r"solver must be 'slsqp' or 'trust-constr', got 'ipopt'", solver="ipopt")
-    raises(InputError, r"current_mode must be 'candidates' or 'dense', got 'exact'", current_mode="exact")
+    raises(InputError, r"solver must be one of 'sqp', 'slsqp', 'trust-constr', got 'ipopt'", solver="ipopt")
+    raises(InputError, r"current_mode must be one of 'exact', 'candidates', 'dense', got 'max'", current_mode="max")
+    raises(InputError, r"method must be one of 'knots', 'paper', got 'rich'", method="rich")
+    raises(InputError, r"kT: expected a number, got the string '10'", kT="10")
+    raises(InputError, r"abs_torque: expected True or False, got str 'no'", abs_torque="no")
+    raises(InputError, r"knots must be >= 1", knots=0)
     raises(InputError, r"kT must be finite and >= 0, got -1\.0", kT=-1.0)
     raises(InputError, r"kJ must be finite and >= 0, got nan", kJ=np.nan)
     raises(InputError, r"kT and kJ cannot both be 0", kT=0.0, kJ=0.0)

@@ -41,7 +41,7 @@ GEAR, KB, KM, IGAP = (R.actuator(k) for k in ("gear_ratio", "kb", "km", "igap"))
 
 @pytest.fixture(scope="module")
 def traj() -> Trajectory:
-    return cubearm.plan(R, EXAMPLE, kT=10.0, kJ=1.0, current_limit=25.0)
+    return cubearm.plan(R, EXAMPLE, kT=10.0, kJ=1.0, current_limit=25.0, method="paper")  # the paper's run
 
 
 @pytest.fixture(scope="module")

@@ -1,15 +1,19 @@
-"""Time-jerk optimal trajectories through joint via-points (the paper's section III).
+"""Time-jerk optimal trajectories through joint via-points (the paper's section III, and beyond).
 
-:func:`plan` minimises ``J(h) = kT * N * sum(h) + kJ * sum_j integral(jerk_j^2) dt`` over the
-interval lengths ``h`` of rest-to-rest cubic splines through the via-points, under velocity,
-acceleration, jerk, position and total motor-current limits. The spline, the objective, every
-constraint and their analytic gradients with respect to ``h`` are computed in Rust; SciPy's SLSQP
-(the analogue of the paper's fmincon) or trust-constr solves the NLP.
+:func:`plan` minimises ``J = kT * N * T + kJ * sum_j integral(jerk_j^2) dt`` over rest-to-rest C2
+cubic splines through the via-points, under velocity, acceleration, jerk, position and total
+motor-current limits. The default class inserts free knots (times and positions) between the
+via-points, which lets the spline approach a bang-bang jerk profile; ``method="paper"`` is the
+paper's class (one cubic per gap plus two virtual knots, the variables are the interval lengths).
 
-Every returned trajectory passes a dense check of every limit; where the solver's answer misses
-one by a little (the paper's candidate current method can underestimate the true peak between
-candidates), the whole trajectory is slowed down uniformly until it passes, and the factor is
-recorded in :attr:`Trajectory.stats`. A limit that cannot be met raises :class:`PlanningError`.
+The default ``solver="sqp"`` runs the whole plan in Rust in one native call
+(``cubearm::planner::plan``: the paper class from a uniformly slow feasible start, then the
+refinement with inserted knots from its solution, then the dense check of every limit at 1 kHz).
+``solver="slsqp"`` and ``"trust-constr"`` solve the same problems with SciPy, for comparison.
+
+Every returned trajectory passes a dense check of every limit; only where it would not, the whole
+trajectory is slowed down uniformly as a last resort, and the factor is recorded in
+``Trajectory.stats["repair_scale"]``. A limit that cannot be met raises :class:`PlanningError`.
 """
 
 from __future__ import annotations
@@ -75,34 +79,21 @@ def _balanced(objective: Callable[[Array], float], h: Array, kT: float) -> Array
     return np.clip(h * (5 * jerk_part / time_part) ** (1 / 6), H_MIN, H_MAX)
 
 
-def _row_name(layout: Mapping[str, tuple[int, int]], row: int, nh: int) -> str:
-    for fam, (a, b) in layout.items():
-        if a <= row < b:
-            k = row - a
-            if fam == "current":
-                return f"current limit, interval {k + 1}"
-            if fam == "acceleration":
-                return f"acceleration limit, joint {k // (nh - 1) + 1}, knot {k % (nh - 1) + 2}"
-            if fam == "position":
-                j, i = divmod(k // 2, nh)
-                return f"position {'max' if k % 2 == 0 else 'min'} limit, joint {j + 1}, interval {i + 1}"
-            return f"{fam} limit, joint {k // nh + 1}, interval {k % nh + 1}"
-    return f"constraint {row}"
-
-
 class _Cached:
     """Evaluates the native problem once per h; SciPy asks for f, grad, g, jac separately."""
 
-    def __init__(self, problem: Any, scale: float) -> None:
+    def __init__(self, problem: Any, scale: float, lo: Array | None = None, hi: Array | None = None) -> None:
         self.p, self.scale, self.evals = problem, scale, 0
         self.key: bytes | None = None
         self.value: tuple[float, Array, Array, Array] | None = None
+        self.lo = H_MIN if lo is None else lo
+        self.hi = H_MAX if hi is None else hi
 
     def __call__(self, h: Array) -> tuple[float, Array, Array, Array]:
         h = np.asarray(h, dtype=np.float64)
         key = h.tobytes()  # before clipping: SciPy asks 3-4 times per point, clip only once
         if key != self.key:
-            self.key, self.value = key, self.p.evaluate(np.clip(h, H_MIN, H_MAX).tolist())
+            self.key, self.value = key, self.p.evaluate(np.clip(h, self.lo, self.hi).tolist())
             self.evals += 1
         assert self.value is not None
         return self.value
@@ -123,7 +114,7 @@ class _Cached:
 _BLAS: ThreadpoolController | None = None
 
 
-def _solve(c: _Cached, h0: Array, solver: str, max_iter: int) -> tuple[Array, int, str, bool]:
+def _solve(c: _Cached, h0: Array, solver: str, max_iter: int, lo: Array, hi: Array) -> tuple[Array, int, str, bool]:
     # The QP subproblems are at most a few hundred rows by m + 2 columns: BLAS threads only add
     # synchronisation (measured 10-100x slower with OpenBLAS's default threads on 2 loaded cores).
     # The controller is found once: looking the libraries up costs about 2 ms a call.
@@ -131,11 +122,11 @@ def _solve(c: _Cached, h0: Array, solver: str, max_iter: int) -> tuple[Array, in
     if _BLAS is None:
         _BLAS = ThreadpoolController()
     with _BLAS.limit(limits=1, user_api="blas"):
-        return _solve_threads(c, h0, solver, max_iter)
+        return _solve_threads(c, h0, solver, max_iter, lo, hi)
 
 
-def _solve_threads(c: _Cached, h0: Array, solver: str, max_iter: int) -> tuple[Array, int, str, bool]:
-    bounds = [(H_MIN, H_MAX)] * len(h0)
+def _solve_threads(c: _Cached, h0: Array, solver: str, max_iter: int, lo: Array, hi: Array) -> tuple[Array, int, str, bool]:
+    bounds = list(zip(lo.tolist(), hi.tolist()))
     if solver == "slsqp":
         r = minimize(c.f, h0, jac=c.grad, method="SLSQP", bounds=bounds,
                      constraints=[{"type": "ineq", "fun": c.g, "jac": c.jac}],
@@ -144,12 +135,21 @@ def _solve_threads(c: _Cached, h0: Array, solver: str, max_iter: int) -> tuple[A
     if solver == "trust-constr":
         from scipy.optimize import Bounds
 
-        r = minimize(c.f, h0, jac=c.grad, method="trust-constr", bounds=Bounds(H_MIN, H_MAX),
+        r = minimize(c.f, h0, jac=c.grad, method="trust-constr", bounds=Bounds(lo, hi),
                      constraints=[NonlinearConstraint(c.g, 0.0, np.inf, jac=c.jac)],
                      options={"maxiter": max_iter * 20, "gtol": 1e-10, "xtol": 1e-12})
         ok = bool(r.success) or (r.constr_violation < 1e-9 and r.status in (1, 2))
         return np.asarray(r.x), int(r.nit), str(r.message), ok
     raise InputError(f"solver must be 'slsqp' or 'trust-constr', got {solver!r}")
+
+
+METHODS = ("knots", "paper")
+SOLVERS = ("sqp", "slsqp", "trust-constr")
+CURRENT_MODES = ("exact", "candidates", "dense")
+#: Default samples per interval of the dense mode and per window of the exact mode.
+DEFAULT_SAMPLES = {"dense": 32, "exact": 4, "candidates": 4}
+#: Inserted knots per segment of ``method="knots"`` (how 3 was chosen: notes in the README).
+DEFAULT_KNOTS = 3
 
 
 def plan(
@@ -160,9 +160,11 @@ def plan(
     kJ: float = 1.0,
     current_limit: float | None = 25.0,
     limits: Mapping[str, ArrayLike] | None = None,
-    solver: str = "slsqp",
-    current_mode: str = "candidates",
-    dense_samples: int = 32,
+    solver: str = "sqp",
+    method: str = "knots",
+    knots: int = DEFAULT_KNOTS,
+    current_mode: str = "exact",
+    dense_samples: int | None = None,
     abs_torque: bool = True,
     h0: ArrayLike | None = None,
     max_iter: int = 300,
@@ -173,39 +175,63 @@ def plan(
         robot: the arm (limits, motor model and dynamics come from it).
         via_points: (m + 1, dof) joint positions, rad, m >= 1; the trajectory starts and ends at
             rest and passes exactly through each.
-        kT, kJ: weights of the total time (s) and of the integrated squared jerk.
+        kT, kJ: weights of the total time (s) and of the integrated squared jerk (``kJ=0``:
+            minimum time).
         current_limit: limit of the predicted total current, A (the paper: 25 A = 30 A supply
             less the 5 A model error it observed); ``None`` turns the current constraint off.
         limits: overrides of the robot file's limits, SI: ``velocity``, ``acceleration``,
             ``jerk`` (dof,), ``position`` (dof, 2).
-        solver: ``"slsqp"`` (default) or ``"trust-constr"``.
-        current_mode: ``"candidates"`` (the paper's t*_i) or ``"dense"`` (the maximum over
-            ``dense_samples`` points per interval, beyond the paper).
+        solver: ``"sqp"`` (default: the whole plan in Rust, one native call), or SciPy's
+            ``"slsqp"`` / ``"trust-constr"`` on the same problems (for comparison).
+        method: ``"knots"`` (default: ``knots`` free knots inserted between every two
+            via-points, solved from the paper class's solution) or ``"paper"`` (the paper's
+            class: one cubic per via-point gap plus two virtual knots).
+        knots: inserted knots per segment for ``method="knots"`` (>= 1).
+        current_mode: ``"exact"`` (default: the maximum of the current over 3 windows of
+            every interval, refined), ``"candidates"`` (the paper's t*_i) or ``"dense"`` (the
+            maximum over ``dense_samples`` points per interval).
+        dense_samples: samples per interval (dense) or per window (exact); default 32 / 4.
         abs_torque: torque term ``KM |tau|`` (default: the supply cannot take current back) or
             the paper's literal signed ``KM tau``.
-        h0: initial interval lengths (m + 2,), s; default from the slowest joint per segment.
-        max_iter: iteration limit of the solver.
+        h0: initial interval lengths of the paper stage (m + 2,), s; default: a uniformly slow
+            timing that meets every limit.
+        max_iter: iteration limit of each solver stage.
 
     Returns:
         The :class:`Trajectory`, which passes :meth:`Trajectory.check` at 1 kHz.
 
     Raises:
         InputError: malformed arguments. PlanningError: a limit that cannot be met (naming the
-            limit, joint and interval), or a solver that did not converge.
+            limit, joint and via-points), or a solver that did not converge.
     """
     t_start = time.perf_counter()
     via = _via(robot, via_points)
     lim = Limits.from_robot(robot, limits)
+    kT = _bounds.number(kT, "kT")
+    kJ = _bounds.number(kJ, "kJ")
     for name, v in (("kT", kT), ("kJ", kJ)):
         if not (np.isfinite(v) and v >= 0):
             raise InputError(f"{name} must be finite and >= 0, got {v}")
     if kT == 0 and kJ == 0:
         raise InputError("kT and kJ cannot both be 0")
-    if current_mode not in ("candidates", "dense"):
-        raise InputError(f"current_mode must be 'candidates' or 'dense', got {current_mode!r}")
-    _bounds.DENSE_SAMPLES.check(dense_samples, "dense_samples"), _bounds.MAX_ITER.check(max_iter, "max_iter")
-    if current_limit is not None and not (np.isfinite(current_limit) and current_limit > 0):
-        raise InputError(f"current_limit must be finite and > 0 A (or None), got {current_limit}")
+    for name, value, allowed in (("solver", solver, SOLVERS), ("method", method, METHODS),
+                                 ("current_mode", current_mode, CURRENT_MODES)):
+        if not isinstance(value, str) or value not in allowed:
+            raise InputError(f"{name} must be one of {', '.join(repr(a) for a in allowed)}, got {value!r}")
+    if not isinstance(abs_torque, (bool, np.bool_)):
+        raise InputError(f"abs_torque: expected True or False, got {type(abs_torque).__name__} {abs_torque!r}")
+    knots = _bounds.integer(knots, "knots")
+    if knots < 1:
+        raise InputError(f"knots must be >= 1 (inserted knots per segment), got {knots}")
+    max_iter = _bounds.MAX_ITER.check(max_iter, "max_iter")
+    samples = DEFAULT_SAMPLES[current_mode] if dense_samples is None else dense_samples
+    samples = _bounds.DENSE_SAMPLES.check(samples, "dense_samples")
+    if current_mode == "exact" and samples < 3:
+        raise InputError(f"dense_samples must be >= 3 samples per window in the exact current mode, got {samples}")
+    if current_limit is not None:
+        current_limit = _bounds.number(current_limit, "current_limit", "A")
+        if not (np.isfinite(current_limit) and current_limit > 0):
+            raise InputError(f"current_limit must be finite and > 0 A (or None), got {current_limit}")
     for k, q in enumerate(via):
         for j in range(robot.dof):
             lo, hi = lim.position[j]
@@ -213,6 +239,37 @@ def plan(
                 raise PlanningError(
                     f"via-point {k}: joint {j + 1} at {np.degrees(q[j]):.3f} deg is outside its position "
                     f"limits [{np.degrees(lo):.1f}, {np.degrees(hi):.1f}] deg")
+    h_start = None
+    if h0 is not None:
+        h_start = np.asarray(h0, dtype=np.float64)
+        if h_start.shape != (len(via) + 1,) or not np.all(np.isfinite(h_start)) or np.any(h_start <= 0):
+            raise InputError(f"h0: expected {len(via) + 1} finite positive interval lengths, got {h_start.tolist()}")
+    settings: dict[str, Any] = dict(kT=float(kT), kJ=float(kJ), abs_torque=bool(abs_torque))
+    if solver == "sqp":
+        spline, objective, stats = _native.plan(
+            robot._r, np.ascontiguousarray(via), lim.native(), current_limit, float(kT), float(kJ),
+            method, int(knots), current_mode, int(samples), bool(abs_torque),
+            None if h_start is None else h_start.tolist(), int(max_iter), 1000.0)
+        rich = method == "knots"
+        traj = Trajectory(robot=robot, via_points=via, h=np.asarray(spline.h), limits=lim,
+                          current_limit=current_limit, objective=float(objective),
+                          inserted=list(spline.inserted) if rich else None,
+                          free=np.asarray(spline.free) if rich else None, **settings)
+        stats.update(solver="sqp", method=method, current_mode=current_mode,
+                     wall_time_s=time.perf_counter() - t_start,
+                     t_star=[] if rich or current_limit is None else traj.t_star.tolist())
+        traj.stats = stats
+        return traj
+    return _plan_scipy(robot, via, lim, current_limit, settings, solver, method, knots,
+                       current_mode, int(samples), h_start, max_iter, t_start)
+
+
+def _plan_scipy(robot: Robot, via: Array, lim: Limits, current_limit: float | None,
+                settings: dict[str, Any], solver: str, method: str, knots: int, current_mode: str,
+                samples: int, h_start: Array | None, max_iter: int, t_start: float) -> Trajectory:
+    """The same two stages as the Rust planner with SciPy's solvers: the paper class, then
+    (method="knots") the refinement from its solution; the dense check and repair in Python."""
+    kT, kJ, abs_torque = settings["kT"], settings["kJ"], settings["abs_torque"]
     if current_limit is not None:
         # at rest (any h long enough) the current is Igap + KM |G(q)| / gear: no timing helps
         g = robot.gravity(via)
@@ -222,72 +279,71 @@ def plan(
             raise PlanningError(
                 f"current limit: holding via-point {k} at rest already needs {hold[k]:.2f} A "
                 f"> {current_limit:g} A; no timing can meet the limit")
-    def setup(mode: str) -> tuple[Any, dict[str, tuple[int, int]]]:
-        p = _native.PlanProblem(robot._r, np.ascontiguousarray(via), lim.native(), current_limit,
-                                float(kT), float(kJ), mode, int(dense_samples), bool(abs_torque))
-        return p, dict(p.layout())
 
-    problem, layout = setup(current_mode)
+    def setup(inserted: list[int] | None = None) -> Any:
+        return _native.PlanProblem(robot._r, np.ascontiguousarray(via), lim.native(), current_limit,
+                                   kT, kJ, current_mode, samples, abs_torque, inserted)
+
+    problem = setup()
     nh = problem.n_vars
-    if h0 is None:
-        h = _balanced(lambda x: problem.evaluate(x.tolist())[0], _initial_h(via, lim), float(kT))
+    if h_start is None:
+        h = _balanced(lambda x: problem.evaluate(x.tolist())[0], _initial_h(via, lim), kT)
     else:
-        h = np.asarray(h0, dtype=np.float64)
-        if h.shape != (nh,) or not np.all(np.isfinite(h)) or np.any(h <= 0):
-            raise InputError(f"h0: expected {nh} finite positive interval lengths, got {h.tolist()}")
+        h = h_start
     h = np.clip(h, H_MIN, H_MAX)
+    lo, hi = np.full(nh, H_MIN), np.full(nh, H_MAX)
 
-    def attempt(p: Any, start: Array) -> tuple[_Cached, Array, int, str, bool, Array]:
-        cache = _Cached(p, max(abs(p.evaluate(start.tolist())[0]), 1e-9))
-        x, nit, message, ok = _solve(cache, start, solver, max_iter)
-        x = np.clip(x, H_MIN, H_MAX)
+    def attempt(p: Any, start: Array, lo: Array, hi: Array) -> tuple[_Cached, Array, int, str, bool, Array]:
+        cache = _Cached(p, max(abs(p.evaluate(start.tolist())[0]), 1e-9), lo, hi)
+        x, nit, message, ok = _solve(cache, start, solver, max_iter, lo, hi)
+        x = np.clip(x, lo, hi)
         return cache, x, nit, message, ok, cache.g(x)
 
-    def solved(a: tuple[_Cached, Array, int, str, bool, Array]) -> bool:
-        return a[4] and a[5].min() >= -1e-6
-
     t_solve = time.perf_counter()
-    result = attempt(problem, h)
-    iterations = result[2]
-    used_mode = current_mode
-    if not solved(result) and current_mode == "candidates" and current_limit is not None:
-        # The paper's candidate rows jump when t*_i switches candidate, which can stall SQP
-        # (measured: at the iteration limit, 1.6e-6 infeasible, on a 32-point set). A restart
-        # from there with a fresh quasi-Newton model usually gets past it; failing that, the
-        # dense rows are continuous and never weaker (every candidate is a point of the curve).
-        if not result[4] and result[5].min() > -1e-3:
-            again = attempt(problem, result[1])
-            iterations += again[2]
-            if solved(again):
-                result, used_mode = again, "candidates (restarted)"
-        if not solved(result):
-            dense, dense_layout = setup("dense")
-            alt = attempt(dense, h)
-            iterations += alt[2]
-            if solved(alt):
-                problem, layout = dense, dense_layout
-                result, used_mode = alt, "dense (fallback from candidates)"
-    cache, x, nit, message, ok, g = result
-    t_solve = time.perf_counter() - t_solve
+    cache, x, nit, message, ok, g = attempt(problem, h, lo, hi)
+    iterations = nit
     worst = int(np.argmin(g))
     if not ok or g[worst] < -1e-6:
-        what = _row_name(layout, worst, nh)
+        problem.evaluate(x.tolist())
+        what = problem.row_name(worst)
         raise PlanningError(
             f"no feasible trajectory found ({solver}: {message}); most violated: {what} "
             f"(by {-g[worst] * 100:.3g}% of the limit)" if g[worst] < -1e-6 else
             f"the solver did not converge ({solver}: {message}) after {nit} iterations")
+    objective = float(cache(x)[0])
+    inserted, free = None, None
+    if method == "knots":
+        paper = _native.Spline(np.ascontiguousarray(via), x.tolist())
+        ins, x0_list = _native.spline_refine(paper, knots)
+        rich = setup(ins)
+        nv, ni = rich.n_vars, rich.n_intervals
+        rlo, rhi = np.full(nv, H_MIN), np.full(nv, H_MAX)
+        nf = (nv - ni) // robot.dof
+        for j in range(robot.dof):
+            rlo[ni + j * nf:ni + (j + 1) * nf] = lim.position[j, 0]
+            rhi[ni + j * nf:ni + (j + 1) * nf] = lim.position[j, 1]
+        x0 = np.asarray(x0_list, dtype=np.float64)
+        c2, x2, nit2, message2, ok2, g2 = attempt(rich, x0, rlo, rhi)
+        iterations += nit2
+        f2 = float(c2(x2)[0])
+        if g2.min() >= -1e-6 and f2 <= objective:
+            x, objective, inserted, free = x2[:ni], f2, ins, x2[ni:]
+            nit, message = nit + nit2, message2
     traj = Trajectory(robot=robot, via_points=via, h=x, limits=lim, current_limit=current_limit,
-                      kT=float(kT), kJ=float(kJ), abs_torque=abs_torque, objective=float(cache(x)[0]))
+                      objective=objective, inserted=inserted, free=free, **settings)
+    t_solve = time.perf_counter() - t_solve
     t_check = time.perf_counter()
     scale = _repair(traj)
     t_check = time.perf_counter() - t_check
     if scale != 1.0:
-        traj = traj.retimed(x * scale, float(problem.evaluate((x * scale).tolist())[0]))
+        traj = traj.retimed(x * scale)
+        traj.objective = float(kT * robot.dof * traj.duration + kJ * traj.integrated_squared_jerk().sum())
     traj.stats = {
-        "solver": solver, "iterations": nit, "iterations_all_attempts": iterations, "evaluations": cache.evals, "message": message,
-        "wall_time_s": time.perf_counter() - t_start, "solve_time_s": t_solve, "check_time_s": t_check,
-        "repair_scale": scale, "objective_before_repair": float(cache(x)[0]),
-        "current_mode": used_mode, "t_star": [t for t, _, _ in problem.t_star()] if current_limit else [],
+        "solver": solver, "method": method, "iterations": iterations, "evaluations": cache.evals,
+        "message": message, "wall_time_s": time.perf_counter() - t_start, "solve_time_s": t_solve,
+        "check_time_s": t_check, "repair_scale": scale, "objective_before_repair": objective,
+        "current_mode": current_mode,
+        "t_star": [t for t, _, _ in problem.t_star()] if current_limit and inserted is None else [],
     }
     return traj
 

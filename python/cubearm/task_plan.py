@@ -239,6 +239,14 @@ def plan_task(robot: Robot | None, task: Task, **planner: Any) -> Plan:
     if task.collision_check == "off":
         return result
     result.collision = check_collisions(traj, env, margin)
+    if not result.collision.ok and "method" not in settings:
+        # the default class's free knots move the path between via-points; the paper's class
+        # keeps the one cubic per gap that a task's via-points were placed for: try it
+        paper = plan(r, vias, **{**settings, "method": "paper"})
+        collision = check_collisions(paper, env, margin)
+        if collision.ok:
+            paper.stats["method_note"] = "paper class: the default class's path collided"
+            traj, result.trajectory, result.collision = paper, paper, collision
     result.timings["collision_s"] = time.perf_counter() - t2
     if not result.collision.ok and task.collision_check == "error":
         first = result.collision

@@ -85,10 +85,14 @@ class Trajectory:
         settings: further planner settings (e.g. ``method``), JSON values.
         environment: the cell it was checked in, as ``cubearm plan`` records it (boxes and
             margin, JSON values), or None.
-        stats (from :func:`cubearm.plan`): ``solver``, ``iterations`` (of the attempt returned),
-            ``iterations_all_attempts``, ``evaluations``, ``message``, ``wall_time_s``,
-            ``solve_time_s``, ``check_time_s``, ``repair_scale`` (the uniform slow-down, 1 if
-            none), ``objective_before_repair``, ``current_mode`` and ``t_star`` (s).
+        stats (from :func:`cubearm.plan`): ``solver`` (``sqp``, ``slsqp``, ``trust-constr``),
+            ``method`` (``knots`` or ``paper``), ``current_mode``, ``iterations`` (all stages),
+            ``evaluations``, ``message``, ``wall_time_s``, ``solve_time_s``, ``check_time_s``,
+            ``repair_scale`` (the uniform slow-down after the check, 1 if none),
+            ``objective_before_repair`` and ``t_star`` (s; the paper class with a current
+            limit only); the Rust solver adds ``iterations_paper``, ``iterations_knots``,
+            ``message_knots``, ``paper_objective`` (the paper stage's optimum) and
+            ``check_ratio`` (largest ratio to a limit in the final 1 kHz check).
     """
 
     robot: Robot

@@ -4,9 +4,13 @@ use crate::arrays::output;
 use crate::errors::{guard, input, to_py};
 use crate::model::PyRobot;
 use crate::spline::{via_matrix, PySpline};
+use crate::trajectory::PyTrajectory;
 use cubearm::planner::{
-    t_star, CandidateKind, CurrentMode, JointLimits, Limits, Options, Problem, Weights,
+    plan_with, t_star, CandidateKind, CurrentMode, JointLimits, Limits, Method, Options,
+    PlanOptions, Problem, VelocityRows, Weights,
 };
+use cubearm::spline::KnotLayout;
+use cubearm::trajectory::Trajectory;
 use cubearm::Robot;
 use numpy::{PyArrayDyn, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
@@ -66,6 +70,23 @@ pub(crate) fn limits(
     Limits::new(joints, current.unwrap_or(f64::MAX)).map_err(|e| to_py(py, e.into()))
 }
 
+/// The current mode from its name: "candidates" (the paper's t*), "dense" (max over `samples`
+/// points per interval), "exact" (refined maxima over 3 windows of `samples` points).
+fn current_mode(py: Python<'_>, name: &str, samples: usize) -> PyResult<CurrentMode> {
+    match name {
+        "candidates" => Ok(CurrentMode::Candidates),
+        "dense" => Ok(CurrentMode::Dense { samples }),
+        "exact" => Ok(CurrentMode::Exact {
+            windows: 3,
+            samples,
+        }),
+        other => Err(input(
+            py,
+            format!("current_mode must be 'exact', 'candidates' or 'dense', got {other:?}"),
+        )),
+    }
+}
+
 pub(crate) fn kind_name(k: CandidateKind) -> String {
     match k {
         CandidateKind::Start => "start".into(),
@@ -86,9 +107,11 @@ pub struct PyPlanProblem {
 impl PyPlanProblem {
     /// Args: robot; via_points (m + 1, dof) rad; limits (velocity, acceleration, jerk, position
     /// min, position max), each (dof,), SI; current_limit A (None: no current rows); kt, kj;
-    /// current_mode "candidates" | "dense"; dense_samples per interval; abs_torque.
+    /// current_mode "exact" | "candidates" | "dense"; dense_samples per interval (per window
+    /// for "exact"); abs_torque; inserted: knots per segment (None: the paper's class; then the
+    /// variables are h and the free knot positions, joint-major).
     #[new]
-    #[pyo3(signature = (robot, via_points, limits_si, current_limit, kt, kj, current_mode, dense_samples, abs_torque))]
+    #[pyo3(signature = (robot, via_points, limits_si, current_limit, kt, kj, current_mode, dense_samples, abs_torque, inserted = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -101,6 +124,7 @@ impl PyPlanProblem {
         current_mode: &str,
         dense_samples: usize,
         abs_torque: bool,
+        inserted: Option<Vec<usize>>,
     ) -> PyResult<Self> {
         guard(py, || {
             let via = via_matrix(py, &via_points, robot.inner.dof())?;
@@ -111,35 +135,60 @@ impl PyPlanProblem {
                     format!("dense_samples must be in 2..1000 samples per interval, got {dense_samples}"),
                 ));
             }
-            let mode = match (current_limit, current_mode) {
-                (None, _) => CurrentMode::Off,
-                (Some(_), "candidates") => CurrentMode::Candidates,
-                (Some(_), "dense") => CurrentMode::Dense {
-                    samples: dense_samples,
-                },
-                (Some(_), other) => {
-                    return Err(input(
-                        py,
-                        format!("current_mode must be 'candidates' or 'dense', got {other:?}"),
-                    ))
-                }
+            let named = self::current_mode(py, current_mode, dense_samples)?;
+            let mode = if current_limit.is_some() {
+                named
+            } else {
+                CurrentMode::Off
             };
             let lim = limits(py, &robot.inner, &limits_si, current_limit)?;
+            // the rich class's rows as planner::plan writes them (velocity hull rows)
             let options = Options {
                 abs_torque,
                 current: mode,
+                velocity: if inserted.is_some() {
+                    VelocityRows::Hull
+                } else {
+                    VelocityRows::Interval
+                },
             };
             let weights = Weights { k_t: kt, k_j: kj };
-            Problem::new(&via, lim, weights, options, robot.inner.clone())
+            let layout = match inserted {
+                Some(ins) => KnotLayout::new(ins)
+                    .map_err(|e| to_py(py, cubearm::planner::PlanError::Spline(e).into()))?,
+                None => KnotLayout::paper(via.nrows() - 1),
+            };
+            Problem::with_layout(&via, layout, lim, weights, options, robot.inner.clone())
                 .map(|inner| PyPlanProblem { inner })
                 .map_err(|e| to_py(py, e.into()))
         })
     }
 
-    /// Number of variables (intervals), m + 2.
+    /// Number of variables: m + 2 intervals in the paper's class; intervals plus 6 x free
+    /// knots with inserted knots.
     #[getter]
     fn n_vars(&self, py: Python<'_>) -> PyResult<usize> {
         guard(py, || Ok(self.inner.n_vars()))
+    }
+
+    /// Number of interval lengths (the first variables).
+    #[getter]
+    fn n_intervals(&self, py: Python<'_>) -> PyResult<usize> {
+        guard(py, || Ok(self.inner.n_intervals()))
+    }
+
+    /// The name of constraint row `row` (e.g. "jerk limit of joint 2 between via-points 1
+    /// and 2"), for the last evaluated point.
+    fn row_name(&self, py: Python<'_>, row: usize) -> PyResult<String> {
+        guard(py, || {
+            if row >= self.inner.layout().len() {
+                return Err(input(
+                    py,
+                    format!("row must be < {}, got {row}", self.inner.layout().len()),
+                ));
+            }
+            Ok(cubearm::planner::row_name(&self.inner, row))
+        })
     }
 
     /// Row ranges of the constraint families: {family: (start, stop)}; rows of the kinematic
@@ -245,8 +294,110 @@ pub(crate) fn robot_limits(r: &Robot) -> JointArrays {
     )
 }
 
+/// The whole plan in Rust (`cubearm::planner::plan_with`): returns (trajectory, objective,
+/// stats); the trajectory has the spline's knots (inserted ones included) and its via knots.
+/// `method` "knots" (with `knots` per segment) or "paper"; `h0` starts the paper stage.
+#[pyfunction]
+#[pyo3(signature = (robot, via_points, limits_si, current_limit, kt, kj, method, knots, current_mode, samples, abs_torque, h0, max_iter, check_rate_hz))]
+#[allow(clippy::too_many_arguments)]
+fn plan<'py>(
+    py: Python<'py>,
+    robot: &PyRobot,
+    via_points: PyReadonlyArrayDyn<'_, f64>,
+    limits_si: JointArrays,
+    current_limit: Option<f64>,
+    kt: f64,
+    kj: f64,
+    method: &str,
+    knots: usize,
+    current_mode: &str,
+    samples: usize,
+    abs_torque: bool,
+    h0: Option<Vec<f64>>,
+    max_iter: usize,
+    check_rate_hz: f64,
+) -> PyResult<(PyTrajectory, f64, Bound<'py, PyDict>)> {
+    guard(py, || {
+        let via = via_matrix(py, &via_points, robot.inner.dof())?;
+        let lim = limits(py, &robot.inner, &limits_si, current_limit)?;
+        let method = match method {
+            "paper" => Method::Paper,
+            "knots" => Method::Knots { per_segment: knots },
+            other => {
+                return Err(input(
+                    py,
+                    format!("method must be 'knots' or 'paper', got {other:?}"),
+                ))
+            }
+        };
+        let mut opts = PlanOptions {
+            weights: Weights { k_t: kt, k_j: kj },
+            current_limit,
+            limits: Some(lim.joints().to_vec()),
+            method,
+            current_mode: self::current_mode(py, current_mode, samples)?,
+            abs_torque,
+            h0,
+            check_rate_hz,
+            ..Default::default()
+        };
+        opts.sqp.max_iter = max_iter;
+        let r = robot.inner.clone();
+        let p = py
+            .detach(|| plan_with(r.clone(), cubearm::planner::robot_limits(&r), &via, &opts))
+            .map_err(|e| to_py(py, e.into()))?;
+        let st = &p.stats;
+        let d = PyDict::new(py);
+        let status = |s: Option<cubearm::planner::sqp::SqpStatus>| s.map(|s| s.describe());
+        d.set_item("iterations", st.iterations[0] + st.iterations[1])?;
+        d.set_item("iterations_paper", st.iterations[0])?;
+        d.set_item("iterations_knots", st.iterations[1])?;
+        d.set_item("evaluations", st.evaluations[0] + st.evaluations[1])?;
+        d.set_item("message", status(st.status[0]))?;
+        d.set_item("message_knots", status(st.status[1]))?;
+        d.set_item("paper_objective", st.paper_objective)?;
+        d.set_item("objective_before_repair", st.objective_before_repair)?;
+        d.set_item("repair_scale", st.repair_scale)?;
+        d.set_item("wall_time_s", st.wall_time_s)?;
+        d.set_item("solve_time_s", st.solve_time_s)?;
+        d.set_item("check_time_s", st.check_time_s)?;
+        d.set_item("check_ratio", st.check_ratio)?;
+        let inner = Trajectory::from(&p.spline);
+        Ok((PyTrajectory { inner }, p.objective, d))
+    })
+}
+
+/// The variables `[h, free]` of `knots` inserted knots per segment that reproduce `spline` (of
+/// the paper's class) exactly, and the layout: (inserted per segment, x0).
+#[pyfunction]
+fn spline_refine(
+    py: Python<'_>,
+    spline: &PySpline,
+    knots: usize,
+) -> PyResult<(Vec<usize>, Vec<f64>)> {
+    guard(py, || {
+        let s = &spline.inner;
+        if !s.layout().is_paper() {
+            return Err(input(
+                py,
+                "spline_refine: the spline must be of the paper's class".into(),
+            ));
+        }
+        let m = s.layout().segments();
+        let k = if m == 1 { knots.max(2) } else { knots.max(1) };
+        let layout = KnotLayout::uniform(m, k)
+            .map_err(|e| to_py(py, cubearm::planner::PlanError::Spline(e).into()))?;
+        Ok((
+            layout.inserted().to_vec(),
+            cubearm::planner::refine(s, &layout),
+        ))
+    })
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyPlanProblem>()?;
+    m.add_function(wrap_pyfunction!(spline_refine, m)?)?;
+    m.add_function(wrap_pyfunction!(plan, m)?)?;
     m.add_function(wrap_pyfunction!(spline_t_star, m)?)?;
     Ok(())
 }

@@ -2,7 +2,7 @@
 
 use crate::arrays::output;
 use crate::errors::{guard, input, to_py};
-use cubearm::spline::Spline;
+use cubearm::spline::{KnotLayout, Spline};
 use nalgebra::DMatrix;
 use numpy::{PyArrayDyn, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
@@ -63,14 +63,50 @@ fn matrix_out<'py>(py: Python<'py>, m: &DMatrix<f64>) -> Bound<'py, PyArrayDyn<f
 #[pymethods]
 impl PySpline {
     /// Builds the spline through `via_points` ((m + 1, joints), rad) with interval lengths `h`
-    /// ((m + 2,), s).
+    /// ((m + 2,), s in the paper's class). With `inserted` (knots per segment) the layout has
+    /// free knots: `h` has one entry per gap between knots and `free` holds the free knot
+    /// positions, joint-major (rad).
     #[new]
-    fn new(py: Python<'_>, via_points: PyReadonlyArrayDyn<'_, f64>, h: Vec<f64>) -> PyResult<Self> {
+    #[pyo3(signature = (via_points, h, inserted = None, free = None))]
+    fn new(
+        py: Python<'_>,
+        via_points: PyReadonlyArrayDyn<'_, f64>,
+        h: Vec<f64>,
+        inserted: Option<Vec<usize>>,
+        free: Option<Vec<f64>>,
+    ) -> PyResult<Self> {
         guard(py, || {
             let via = via_matrix(py, &via_points, 0)?;
-            Spline::new(&via, &h)
-                .map(|inner| PySpline { inner })
-                .map_err(|e| to_py(py, cubearm::planner::PlanError::Spline(e).into()))
+            let err = |e| to_py(py, cubearm::planner::PlanError::Spline(e).into());
+            let built = match inserted {
+                None => Spline::new(&via, &h),
+                Some(ins) => KnotLayout::new(ins).and_then(|layout| {
+                    Spline::with_layout(&via, layout, &h, &free.unwrap_or_default())
+                }),
+            };
+            built.map(|inner| PySpline { inner }).map_err(err)
+        })
+    }
+
+    /// Inserted knots per segment (the paper's class: 1 in the first and last segment).
+    #[getter]
+    fn inserted(&self, py: Python<'_>) -> PyResult<Vec<usize>> {
+        guard(py, || Ok(self.inner.layout().inserted().to_vec()))
+    }
+
+    /// Free knot positions, joint-major, rad.
+    #[getter]
+    fn free(&self, py: Python<'_>) -> PyResult<Vec<f64>> {
+        guard(py, || Ok(self.inner.free_positions()))
+    }
+
+    /// Knot index of every via-point.
+    #[getter]
+    fn via_knots(&self, py: Python<'_>) -> PyResult<Vec<usize>> {
+        guard(py, || {
+            Ok((0..self.inner.via().nrows())
+                .map(|p| self.inner.knot_of_point(p))
+                .collect())
         })
     }
 

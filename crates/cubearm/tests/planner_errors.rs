@@ -30,7 +30,7 @@ fn spline_errors() {
     let via = DMatrix::from_row_slice(3, 2, &[0.0, 0.0, 1.0, 1.0, 2.0, 2.0]);
     assert_eq!(
         msg(Spline::new(&via, &[1.0; 3])),
-        "h: need 4 interval lengths (via-points + 1, virtual knots included), got 3"
+        "h: need 4 interval lengths (one per gap between knots: via-points + 1 in the paper's class), got 3"
     );
     assert_eq!(
         msg(Spline::new(&via, &[1.0, 1.0, 0.0, 1.0])),

@@ -1,21 +1,24 @@
 //! Every analytic gradient of the planner (objective and each constraint family, the current
 //! with a nonlinear test dynamics, both torque options and both current modes) against central
-//! finite differences of the whole evaluation.
+//! finite differences of the whole evaluation, in the paper's class (variables `h`) and with
+//! free inserted knots (variables `h` and the free knot positions).
 #![allow(clippy::needless_range_loop)] // index loops mirror the math in these checks
 
 mod common;
 
 use common::{test_limits, Rng, TestDyn};
 use cubearm::planner::{CurrentMode, Options, Problem, Weights};
+use cubearm::spline::KnotLayout;
 use nalgebra::DMatrix;
 
-/// FD of (objective, constraints) w.r.t. h with step `rel * h_l`; row-major (1 + rows) x nh.
+/// FD of (objective, constraints) w.r.t. the variables with step `rel * max(|x_l|, 0.3)`;
+/// row-major (1 + rows) x vars.
 fn fd(p: &mut Problem<TestDyn>, h: &[f64], rel: f64) -> Vec<f64> {
     let nh = h.len();
     let rows = 1 + p.layout().len();
     let mut out = vec![0.0; rows * nh];
     for l in 0..nh {
-        let e = rel * h[l];
+        let e = rel * h[l].abs().max(0.3);
         let mut hp = h.to_vec();
         let mut eval = |d: f64| {
             hp[l] = h[l] + d;
@@ -39,13 +42,22 @@ struct Tally {
 }
 
 fn check_case(rng: &mut Rng, m: usize, nj: usize, options: Options, tally: &mut Tally) {
+    check_layout(rng, KnotLayout::paper(m), nj, options, tally)
+}
+
+fn check_layout(rng: &mut Rng, layout: KnotLayout, nj: usize, options: Options, tally: &mut Tally) {
+    let m = layout.segments();
     let via = DMatrix::from_fn(m + 1, nj, |_, _| rng.uniform(-2.0, 2.0));
-    let h: Vec<f64> = (0..m + 2).map(|_| rng.uniform(0.3, 2.0)).collect();
+    let mut h: Vec<f64> = (0..layout.knot_count() - 1)
+        .map(|_| rng.uniform(0.3, 2.0))
+        .collect();
+    h.extend((0..layout.free_count() * nj).map(|_| rng.uniform(-2.0, 2.0)));
     let weights = Weights {
         k_t: 10.0,
         k_j: 1.0,
     };
-    let mut p = Problem::new(&via, test_limits(nj), weights, options, TestDyn(nj)).unwrap();
+    let mut p =
+        Problem::with_layout(&via, layout, test_limits(nj), weights, options, TestDyn(nj)).unwrap();
     let ev = p.evaluate(&h).unwrap().clone();
     let nh = h.len();
     let mut ana = ev.gradient.clone();
@@ -136,6 +148,21 @@ fn gradients_dense_current() {
 }
 
 #[test]
+fn gradients_exact_current() {
+    run(
+        Options {
+            abs_torque: true,
+            current: CurrentMode::Exact {
+                windows: 3,
+                samples: 4,
+            },
+        },
+        16,
+        0x5eed,
+    );
+}
+
+#[test]
 fn gradient_paper_sized() {
     // six joints, eight via-points
     let mut tally = Tally::default();
@@ -147,4 +174,44 @@ fn gradient_paper_sized() {
         tally.checked,
         tally.skipped
     );
+}
+
+#[test]
+fn gradients_free_knots() {
+    // every family over h and the free knot positions, 1-3 knots inserted per segment
+    for (options, seed) in [
+        (Options::default(), 7u64),
+        (
+            Options {
+                abs_torque: true,
+                current: CurrentMode::Dense { samples: 9 },
+            },
+            8,
+        ),
+        (
+            Options {
+                abs_torque: true,
+                current: CurrentMode::Exact {
+                    windows: 3,
+                    samples: 4,
+                },
+            },
+            9,
+        ),
+    ] {
+        let mut rng = Rng(seed);
+        let mut tally = Tally::default();
+        for c in 0..12 {
+            let m = 1 + c % 4;
+            let k = if m == 1 { 2 + c % 2 } else { 1 + c % 3 };
+            let nj = 1 + (c * 5) % 4;
+            let layout = KnotLayout::uniform(m, k).unwrap();
+            check_layout(&mut rng, layout, nj, options, &mut tally);
+        }
+        eprintln!(
+            "free knots {options:?}: {} rows checked, {} skipped",
+            tally.checked, tally.skipped
+        );
+        assert!(tally.checked > 500 && tally.skipped * 50 <= tally.checked);
+    }
 }

@@ -33,7 +33,7 @@ use crate::spline::{Spline, SplineGradient};
 
 /// How the evaluation point moves with `h`.
 #[derive(Debug, Clone, Copy)]
-enum Motion {
+pub(crate) enum Motion {
     Candidate(CandidateKind),
     Fraction(f64),
 }
@@ -47,8 +47,8 @@ pub struct CurrentScratch {
     beta: Vec<[f64; 3]>,
     breaks: Vec<f64>,
     tmp: Vec<f64>,
-    t_star: Vec<Candidate>,
-    current: Vec<f64>,
+    pub(crate) t_star: Vec<Candidate>,
+    pub(crate) current: Vec<f64>,
 }
 
 impl CurrentScratch {
@@ -77,10 +77,11 @@ impl CurrentScratch {
         &self.current
     }
 
-    fn fit(&mut self, joints: usize, intervals: usize) {
-        if self.partials.joints() != joints || self.tmp.len() != intervals {
+    pub(crate) fn fit(&mut self, joints: usize, intervals: usize, vars: usize) {
+        if self.partials.joints() != joints || self.current.len() != intervals {
             *self = Self::new(joints, intervals);
         }
+        self.tmp.resize(vars, 0.0);
     }
 }
 
@@ -124,7 +125,7 @@ pub(crate) fn current_of(limits: &Limits, qd: &[f64], tau: &[f64], abs_torque: b
 }
 
 /// Current at offset `s` of interval `i` (A), with `rnea` only.
-fn current_at<D: InverseDynamics + ?Sized>(
+pub(crate) fn current_at<D: InverseDynamics + ?Sized>(
     spline: &Spline,
     limits: &Limits,
     dynamics: &D,
@@ -145,7 +146,7 @@ fn current_at<D: InverseDynamics + ?Sized>(
 
 /// Current `I` (A) at offset `s` of interval `i` and its gradient `dI/dh` added into `row`.
 #[allow(clippy::too_many_arguments)]
-fn current_gradient<D: InverseDynamics + ?Sized>(
+pub(crate) fn current_gradient<D: InverseDynamics + ?Sized>(
     spline: &Spline,
     grad: &SplineGradient,
     limits: &Limits,
@@ -237,15 +238,15 @@ pub fn current_candidates<D: InverseDynamics + ?Sized>(
     g: &mut [f64],
     jac: &mut [f64],
 ) {
-    let nh = spline.interval_count();
-    sc.fit(spline.joints(), nh);
+    let (nh, nx) = (spline.interval_count(), grad.n_vars());
+    sc.fit(spline.joints(), nh, nx);
     jac.fill(0.0);
     sc.t_star.clear();
     let ilim = limits.current();
     for i in 0..nh {
         let c = t_star_with(spline, limits, i, &mut sc.breaks);
         sc.t_star.push(c);
-        let row = &mut jac[i * nh..(i + 1) * nh];
+        let row = &mut jac[i * nx..(i + 1) * nx];
         let m = Motion::Candidate(c.kind);
         let cur = current_gradient(
             spline, grad, limits, dynamics, abs_torque, i, c.s, m, sc, row,
@@ -277,8 +278,8 @@ pub fn current_dense<D: InverseDynamics + ?Sized>(
         samples >= 2,
         "dense current mode needs at least 2 samples per interval"
     );
-    let nh = spline.interval_count();
-    sc.fit(spline.joints(), nh);
+    let (nh, nx) = (spline.interval_count(), grad.n_vars());
+    sc.fit(spline.joints(), nh, nx);
     jac.fill(0.0);
     sc.t_star.clear();
     let ilim = limits.current();
@@ -306,7 +307,7 @@ pub fn current_dense<D: InverseDynamics + ?Sized>(
             kind,
             velocity_sum: velocity_sum(spline, limits, i, s),
         });
-        let row = &mut jac[i * nh..(i + 1) * nh];
+        let row = &mut jac[i * nx..(i + 1) * nx];
         let m = Motion::Fraction(f);
         let cur = current_gradient(spline, grad, limits, dynamics, abs_torque, i, s, m, sc, row);
         sc.current[i] = cur;

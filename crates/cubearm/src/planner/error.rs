@@ -68,6 +68,42 @@ pub enum PlanError {
     Spline(SplineError),
     /// A trajectory operation failed (e.g. a dense check's rate out of range).
     Trajectory(TrajectoryError),
+    /// Holding a via-point at rest already draws more than the current limit: no timing helps.
+    HoldCurrent {
+        /// Row of the via matrix (0-based).
+        point: usize,
+        /// Current at rest there, A.
+        current: f64,
+        /// The limit, A.
+        limit: f64,
+    },
+    /// No trajectory meeting every limit was found: the solver ended at a point that still
+    /// exceeds `limit` (in words, e.g. "jerk limit of joint 2 between via-points 3 and 4").
+    Infeasible {
+        /// The most violated limit.
+        limit: String,
+        /// By how much, as a fraction of the limit.
+        violation: f64,
+        /// How the solver ended.
+        solver: &'static str,
+    },
+    /// The trajectory found leaves a position limit and a uniform slow-down cannot help.
+    PositionRepair {
+        /// Largest distance from the range's centre over its half-width (> 1).
+        ratio: f64,
+    },
+    /// A current limit was asked for but a joint has no motor model to predict its current.
+    MissingMotor {
+        /// Joint number, 1-based.
+        joint: usize,
+    },
+    /// The solver failed on a problem whose start was feasible (a bug to report).
+    Solver {
+        /// How the solver ended.
+        status: &'static str,
+        /// Iterations taken.
+        iterations: usize,
+    },
 }
 
 impl fmt::Display for PlanError {
@@ -79,6 +115,11 @@ impl fmt::Display for PlanError {
                 rule,
                 value,
             } => write!(f, "joint {joint}: {limit} {rule}, got {value}"),
+            Self::MissingMotor { joint } => write!(
+                f,
+                "joint {joint} has no motor model ([joint.motor]): the current limit needs one \
+                 (plan without a current limit, or add the motor model)"
+            ),
             Self::PositionOrder { joint, min, max } => write!(
                 f,
                 "joint {joint}: position limits need PCmin < PCmax, got PCmin {min} and PCmax {max}"
@@ -110,6 +151,31 @@ impl fmt::Display for PlanError {
             ),
             Self::Spline(e) => write!(f, "{e}"),
             Self::Trajectory(e) => write!(f, "{e}"),
+            Self::HoldCurrent {
+                point,
+                current,
+                limit,
+            } => write!(
+                f,
+                "current limit: holding via-point {point} at rest already needs {current:.2} A > {limit} A; no timing can meet the limit"
+            ),
+            Self::Infeasible {
+                limit,
+                violation,
+                solver,
+            } => write!(
+                f,
+                "no feasible trajectory found: the {limit} is still exceeded by {:.3}% (solver: {solver}); relax that limit or move the via-points away from it",
+                100.0 * violation
+            ),
+            Self::PositionRepair { ratio } => write!(
+                f,
+                "the trajectory leaves a position limit between via-points (ratio {ratio:.6}); move the via-points away from the limit"
+            ),
+            Self::Solver { status, iterations } => write!(
+                f,
+                "the solver did not converge ({status} after {iterations} iterations) although its start met every limit"
+            ),
         }
     }
 }

@@ -1,7 +1,8 @@
 //! Velocity, acceleration and jerk constraint families `1 - |x| / limit >= 0`.
 //!
-//! Each family writes its values `g` and its dense row-major Jacobian `dg/dh`
-//! (`rows x (m + 2)`, overwritten) into caller-provided slices. Row order is joint-major.
+//! Each family writes its values `g` and its dense row-major Jacobian `dg/dx` over the spline's
+//! variables `x = [h, q_free]` (`rows x n_vars`, see [`SplineGradient`], overwritten) into
+//! caller-provided slices. Row order is joint-major.
 
 use super::Limits;
 use crate::spline::{Extremum, Place, Spline, SplineGradient};
@@ -29,12 +30,12 @@ pub(crate) fn add_extremum_gradient(
     }
 }
 
-/// Rows of [`velocity`]: one per joint and interval, `J * (m + 2)`.
+/// Rows of [`velocity`]: one per joint and interval, `J * (n - 1)`.
 pub fn velocity_rows(spline: &Spline) -> usize {
     spline.joints() * spline.interval_count()
 }
 
-/// Velocity family: for joint `j`, interval `i` (row `j * (m + 2) + i`),
+/// Velocity family: for joint `j`, interval `i` (row `j * (n - 1) + i`),
 /// `1 - max_{t in [t_i, t_{i+1}]} |qd_j(t)| / VC_j`, the maximum taken exactly over the knots
 /// and the interior extremum (see [`Spline::velocity_range`]). This covers every knot and every
 /// interior extremum with a row count independent of `h` (a maximum at a shared knot appears in
@@ -46,7 +47,7 @@ pub fn velocity(
     g: &mut [f64],
     jac: &mut [f64],
 ) {
-    let nh = spline.interval_count();
+    let (nh, nx) = (spline.interval_count(), grad.n_vars());
     jac.fill(0.0);
     for j in 0..spline.joints() {
         let vc = limits.joint(j).velocity;
@@ -54,19 +55,70 @@ pub fn velocity(
             let r = j * nh + i;
             let e = spline.velocity_range(i, j).max_abs();
             g[r] = 1.0 - e.value.abs() / vc;
-            let row = &mut jac[r * nh..(r + 1) * nh];
+            let row = &mut jac[r * nx..(r + 1) * nx];
             add_extremum_gradient(spline, grad, j, &e, 1, -sgn(e.value) / vc, row);
         }
     }
 }
 
-/// Rows of [`acceleration`]: one per joint and non-end knot, `J * (m + 1)`.
+/// Rows of [`velocity_hull`]: per joint, one per interior knot and one per interval,
+/// `J * (2n - 3)`.
+pub fn velocity_hull_rows(spline: &Spline) -> usize {
+    spline.joints() * (2 * spline.knot_count() - 3)
+}
+
+/// Velocity family by the convex hull of the velocity's Bernstein coefficients: on interval
+/// `i` the velocity is a quadratic with coefficients `v_i`, `v_i + h_i a_i / 2`, `v_{i+1}`,
+/// and it lies within their range. Rows, per joint `j` (block `j * (2n - 3)`): first the
+/// interior knots `k = 1..n-2`, `1 - |v_k| / VC_j`, then the intervals `i = 0..n-2`,
+/// `1 - |v_i + h_i a_i / 2| / VC_j`.
+///
+/// Why, beside [`velocity`]: the exact per-interval maximum is a max of three smooth
+/// functions, with a kink where two of them tie. A time-optimal trajectory cruises at the
+/// limit (`v_i = v_{i+1} = VC`), exactly on that kink, and an SQP zigzags there (measured:
+/// the refinement stopped 15-24% above the direct-transcription optimum on long moves). Every
+/// row here is smooth where it can bind; the bound is conservative by at most a quarter of
+/// `h_i^2 |jerk|`, small on the short intervals of a refined layout.
+pub fn velocity_hull(
+    spline: &Spline,
+    grad: &SplineGradient,
+    limits: &Limits,
+    g: &mut [f64],
+    jac: &mut [f64],
+) {
+    let (n, nx) = (spline.knot_count(), grad.n_vars());
+    let per = 2 * n - 3;
+    jac.fill(0.0);
+    for j in 0..spline.joints() {
+        let vc = limits.joint(j).velocity;
+        for k in 1..n - 1 {
+            let r = j * per + k - 1;
+            let v = spline.value(k, j, 0.0, 1);
+            g[r] = 1.0 - v.abs() / vc;
+            let row = &mut jac[r * nx..(r + 1) * nx];
+            grad.add_partial(spline, k, j, 0.0, [0.0, -sgn(v) / vc, 0.0, 0.0], row);
+        }
+        for i in 0..n - 1 {
+            let r = j * per + n - 2 + i;
+            let h = spline.h()[i];
+            let a = spline.knot_accelerations()[(i, j)];
+            let b = spline.value(i, j, 0.0, 1) + 0.5 * h * a;
+            g[r] = 1.0 - b.abs() / vc;
+            let row = &mut jac[r * nx..(r + 1) * nx];
+            let c = -sgn(b) / vc;
+            grad.add_partial(spline, i, j, 0.0, [0.0, c, 0.5 * h * c, 0.0], row);
+            row[i] += 0.5 * a * c;
+        }
+    }
+}
+
+/// Rows of [`acceleration`]: one per joint and non-end knot, `J * (n - 2)`.
 pub fn acceleration_rows(spline: &Spline) -> usize {
     spline.joints() * (spline.knot_count() - 2)
 }
 
 /// Acceleration family: the acceleration is linear on each interval, so its extremes are the
-/// knot values: row `j * (m + 1) + k - 1` is `1 - |a_{k,j}| / WC_j` for knots `k = 1..n-2`
+/// knot values: row `j * (n - 2) + k - 1` is `1 - |a_{k,j}| / WC_j` for knots `k = 1..n-2`
 /// (the end knots have `a = 0` by construction). Dimensionless.
 pub fn acceleration(
     spline: &Spline,
@@ -75,7 +127,7 @@ pub fn acceleration(
     g: &mut [f64],
     jac: &mut [f64],
 ) {
-    let (n, nh) = (spline.knot_count(), spline.interval_count());
+    let (n, nx) = (spline.knot_count(), grad.n_vars());
     jac.fill(0.0);
     for j in 0..spline.joints() {
         let wc = limits.joint(j).acceleration;
@@ -83,23 +135,18 @@ pub fn acceleration(
             let r = j * (n - 2) + k - 1;
             let a = spline.knot_accelerations()[(k, j)];
             g[r] = 1.0 - a.abs() / wc;
-            let c = -sgn(a) / wc;
-            for (o, d) in jac[r * nh..(r + 1) * nh]
-                .iter_mut()
-                .zip(grad.d_acceleration(k, j))
-            {
-                *o = c * d;
-            }
+            let row = &mut jac[r * nx..(r + 1) * nx];
+            grad.add_local(j, -sgn(a) / wc, grad.d_acceleration(k, j), row);
         }
     }
 }
 
-/// Rows of [`jerk`]: one per joint and interval, `J * (m + 2)`.
+/// Rows of [`jerk`]: one per joint and interval, `J * (n - 1)`.
 pub fn jerk_rows(spline: &Spline) -> usize {
     spline.joints() * spline.interval_count()
 }
 
-/// Jerk family: row `j * (m + 2) + i` is `1 - |(a_{i+1,j} - a_{i,j}) / h_i| / JC_j` (the jerk is
+/// Jerk family: row `j * (n - 1) + i` is `1 - |(a_{i+1,j} - a_{i,j}) / h_i| / JC_j` (the jerk is
 /// constant on each interval). Dimensionless.
 pub fn jerk(
     spline: &Spline,
@@ -108,7 +155,7 @@ pub fn jerk(
     g: &mut [f64],
     jac: &mut [f64],
 ) {
-    let nh = spline.interval_count();
+    let (nh, nx) = (spline.interval_count(), grad.n_vars());
     jac.fill(0.0);
     for j in 0..spline.joints() {
         let jc = limits.joint(j).jerk;
@@ -116,7 +163,7 @@ pub fn jerk(
             let r = j * nh + i;
             let x = spline.jerk(i, j);
             g[r] = 1.0 - x.abs() / jc;
-            let row = &mut jac[r * nh..(r + 1) * nh];
+            let row = &mut jac[r * nx..(r + 1) * nx];
             grad.add_partial(spline, i, j, 0.0, [0.0, 0.0, 0.0, -sgn(x) / jc], row);
         }
     }

@@ -15,24 +15,36 @@
 mod arm;
 mod candidates;
 mod current;
+mod current_exact;
 mod dense_check;
 mod dynamics;
 mod error;
 mod kinematic;
 mod limits;
+mod nlp;
 mod objective;
+mod plan;
 mod position;
 mod problem;
+pub mod sqp;
+mod start;
 
 pub use candidates::{t_star, Candidate, CandidateKind};
 #[cfg(test)]
 pub(crate) use current::current_of;
 pub use current::{current_candidates, current_dense, current_rows, total_current, CurrentScratch};
+pub use current_exact::current_exact;
 pub use dense_check::{dense_check, DenseReport};
 pub use dynamics::{central_differences, InverseDynamics, NoLoad, TorquePartials};
 pub use error::PlanError;
-pub use kinematic::{acceleration, acceleration_rows, jerk, jerk_rows, velocity, velocity_rows};
+pub use kinematic::{
+    acceleration, acceleration_rows, jerk, jerk_rows, velocity, velocity_hull, velocity_hull_rows,
+    velocity_rows,
+};
 pub use limits::{JointLimits, Limits};
-pub use objective::{objective, Weights};
+pub use nlp::row_name;
+pub use objective::{objective, objective_gauss_newton, Weights};
+pub use plan::{plan, plan_with, robot_limits, Method, Plan, PlanOptions, PlanStats};
 pub use position::{position, position_rows};
-pub use problem::{CurrentMode, Evaluation, Layout, Options, Problem};
+pub use problem::{CurrentMode, Evaluation, Layout, Options, Problem, VelocityRows};
+pub use start::{balanced, initial_h, refine, segment_times, H_MAX, H_MIN};

@@ -2,13 +2,17 @@
 
 use super::{
     current::{current_candidates, current_dense, current_rows, CurrentScratch},
+    current_exact::current_exact,
     dynamics::InverseDynamics,
-    kinematic::{acceleration, acceleration_rows, jerk, jerk_rows, velocity, velocity_rows},
-    objective::{objective, Weights},
+    kinematic::{
+        acceleration, acceleration_rows, jerk, jerk_rows, velocity, velocity_hull,
+        velocity_hull_rows, velocity_rows,
+    },
+    objective::{objective, objective_gauss_newton, Weights},
     position::{position, position_rows},
     Limits, PlanError,
 };
-use crate::spline::{Spline, SplineGradient};
+use crate::spline::{KnotLayout, Spline, SplineGradient};
 use nalgebra::DMatrix;
 use std::ops::Range;
 
@@ -25,6 +29,27 @@ pub enum CurrentMode {
         /// Samples per interval, ends included.
         samples: usize,
     },
+    /// The exact maximum over `windows` (>= 1) equal windows of each interval: `samples`
+    /// (>= 3) equally spaced points per window, every local maximum refined (see
+    /// [`super::current_exact`]).
+    Exact {
+        /// Windows per interval (one row each).
+        windows: usize,
+        /// Samples per window, ends included.
+        samples: usize,
+    },
+}
+
+/// How the velocity limit is written as rows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum VelocityRows {
+    /// The exact maximum of `|qd|` over each interval, one row per joint and interval (the
+    /// paper's; [`super::velocity`]).
+    #[default]
+    Interval,
+    /// The knot velocities and each interval's middle Bernstein coefficient
+    /// ([`super::velocity_hull`]): smooth where they bind, slightly conservative.
+    Hull,
 }
 
 /// Options of the constraint set.
@@ -35,6 +60,8 @@ pub struct Options {
     pub abs_torque: bool,
     /// Current constraint mode.
     pub current: CurrentMode,
+    /// Velocity rows (default [`VelocityRows::Interval`]).
+    pub velocity: VelocityRows,
 }
 
 impl Default for Options {
@@ -42,6 +69,7 @@ impl Default for Options {
         Self {
             abs_torque: true,
             current: CurrentMode::Candidates,
+            velocity: VelocityRows::Interval,
         }
     }
 }
@@ -49,7 +77,7 @@ impl Default for Options {
 /// Row ranges of each constraint family in [`Evaluation::constraints`], in this order.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Layout {
-    /// [`super::velocity`] rows, `J (m + 2)`.
+    /// [`super::velocity`] rows, `J (m + 2)` (or [`super::velocity_hull`] rows).
     pub velocity: Range<usize>,
     /// [`super::acceleration`] rows, `J (m + 1)`.
     pub acceleration: Range<usize>,
@@ -139,7 +167,8 @@ pub struct Problem<D> {
 }
 
 impl<D: InverseDynamics> Problem<D> {
-    /// Sets up the problem for the real via-points `via` (rows = points, cols = joints, rad).
+    /// Sets up the problem of the paper's class for the real via-points `via` (rows = points,
+    /// cols = joints, rad): the variables are the `m + 2` interval lengths.
     ///
     /// # Errors
     /// [`PlanError`]: joint counts of `limits` or `dynamics` differ from `via`'s columns, a
@@ -147,6 +176,27 @@ impl<D: InverseDynamics> Problem<D> {
     /// invalid via-points ([`PlanError::Spline`]).
     pub fn new(
         via: &DMatrix<f64>,
+        limits: Limits,
+        weights: Weights,
+        options: Options,
+        dynamics: D,
+    ) -> Result<Self, PlanError> {
+        if via.nrows() < 2 {
+            return Err(crate::spline::SplineError::TooFewPoints { got: via.nrows() }.into());
+        }
+        let layout = KnotLayout::paper(via.nrows() - 1);
+        Self::with_layout(via, layout, limits, weights, options, dynamics)
+    }
+
+    /// Sets up the problem with the knots of `layout`: the variables are
+    /// `x = [h, q_free]` (the interval lengths, s, then the free knot positions joint-major,
+    /// rad; see [`SplineGradient`]).
+    ///
+    /// # Errors
+    /// As [`Problem::new`], and [`PlanError::Spline`] for a layout that does not fit `via`.
+    pub fn with_layout(
+        via: &DMatrix<f64>,
+        layout: KnotLayout,
         limits: Limits,
         weights: Weights,
         options: Options,
@@ -168,6 +218,22 @@ impl<D: InverseDynamics> Problem<D> {
             });
         }
         weights.validate()?;
+        if let CurrentMode::Exact { windows, samples } = options.current {
+            if samples < 3 {
+                return Err(PlanError::Option {
+                    name: "current exact samples",
+                    rule: "must be >= 3",
+                    value: samples as f64,
+                });
+            }
+            if windows < 1 {
+                return Err(PlanError::Option {
+                    name: "current exact windows",
+                    rule: "must be >= 1",
+                    value: windows as f64,
+                });
+            }
+        }
         if let CurrentMode::Dense { samples } = options.current {
             if samples < 2 {
                 return Err(PlanError::Option {
@@ -177,8 +243,14 @@ impl<D: InverseDynamics> Problem<D> {
                 });
             }
         }
-        let h0 = vec![1.0; via.nrows() + 1];
-        let spline = Spline::new(via, &h0)?;
+        if via.nrows() < 2 {
+            return Err(crate::spline::SplineError::TooFewPoints { got: via.nrows() }.into());
+        }
+        let h0 = vec![1.0; layout.knot_count() - 1];
+        let nj = via.ncols();
+        // free knots start on the straight line between their via-points (any value will do)
+        let free = vec![0.0; layout.free_count() * nj];
+        let spline = Spline::with_layout(via, layout, &h0, &free)?;
         for j in 0..nj {
             let l = limits.joint(j);
             for p in 0..via.nrows() {
@@ -200,16 +272,21 @@ impl<D: InverseDynamics> Problem<D> {
             at - len..at
         };
         let layout = Layout {
-            velocity: next(velocity_rows(&spline)),
+            velocity: next(match options.velocity {
+                VelocityRows::Interval => velocity_rows(&spline),
+                VelocityRows::Hull => velocity_hull_rows(&spline),
+            }),
             acceleration: next(acceleration_rows(&spline)),
             jerk: next(jerk_rows(&spline)),
             position: next(position_rows(&spline)),
             current: next(match options.current {
                 CurrentMode::Off => 0,
+                CurrentMode::Exact { windows, .. } => windows * current_rows(&spline),
                 _ => current_rows(&spline),
             }),
         };
-        let nh = spline.interval_count();
+        let grad = SplineGradient::new(&spline);
+        let nh = grad.n_vars();
         let eval = Evaluation {
             objective: 0.0,
             gradient: vec![0.0; nh],
@@ -218,8 +295,8 @@ impl<D: InverseDynamics> Problem<D> {
             n_vars: nh,
         };
         Ok(Self {
-            grad: SplineGradient::new(&spline),
-            scratch: CurrentScratch::new(nj, nh),
+            grad,
+            scratch: CurrentScratch::new(nj, spline.interval_count()),
             spline,
             limits,
             weights,
@@ -230,9 +307,15 @@ impl<D: InverseDynamics> Problem<D> {
         })
     }
 
-    /// Number of variables `m + 2` (interval lengths).
+    /// Number of variables: `m + 2` interval lengths in the paper's class; in general the
+    /// `n - 1` interval lengths plus `joints * free` free knot positions.
     pub fn n_vars(&self) -> usize {
         self.eval.n_vars
+    }
+
+    /// Number of interval lengths among the variables (they come first).
+    pub fn n_intervals(&self) -> usize {
+        self.spline.interval_count()
     }
 
     /// Row ranges of the constraint families.
@@ -243,6 +326,11 @@ impl<D: InverseDynamics> Problem<D> {
     /// The spline of the last evaluated `h` (initially all `h = 1 s`).
     pub fn spline(&self) -> &Spline {
         &self.spline
+    }
+
+    /// The objective weights.
+    pub fn weights(&self) -> &Weights {
+        &self.weights
     }
 
     /// The limits.
@@ -260,18 +348,33 @@ impl<D: InverseDynamics> Problem<D> {
         &self.eval
     }
 
+    /// The Gauss-Newton part of the objective's Hessian at the last evaluated point (see
+    /// [`super::objective_gauss_newton`]), column-major `n_vars x n_vars`.
+    pub fn objective_hessian(&self, out: &mut [f64]) {
+        objective_gauss_newton(&self.spline, &self.grad, &self.weights, out);
+    }
+
     /// The current family's buffers: `t*_i` and `I(t*_i)` of the last evaluation.
     pub fn current_scratch(&self) -> &CurrentScratch {
         &self.scratch
     }
 
-    /// Builds the spline for `h` (s) once and evaluates objective, gradient, every constraint
-    /// and the Jacobian.
+    /// Builds the spline for the variables `x` (`[h, q_free]`; just `h`, s, in the paper's
+    /// class) once and evaluates objective, gradient, every constraint and the Jacobian.
     ///
     /// # Errors
-    /// [`PlanError::Spline`] for a wrong length or a non-positive / non-finite `h`.
-    pub fn evaluate(&mut self, h: &[f64]) -> Result<&Evaluation, PlanError> {
-        self.spline.rebuild(h)?;
+    /// [`PlanError::Spline`] for a wrong length, a non-positive / non-finite `h` or a
+    /// non-finite free position.
+    pub fn evaluate(&mut self, x: &[f64]) -> Result<&Evaluation, PlanError> {
+        let nh = self.spline.interval_count();
+        if x.len() != self.eval.n_vars {
+            return Err(crate::spline::SplineError::WrongIntervalCount {
+                expected: self.eval.n_vars,
+                got: x.len(),
+            }
+            .into());
+        }
+        self.spline.rebuild_with(&x[..nh], &x[nh..])?;
         self.grad.update(&self.spline);
         let (s, gr, lim, nh) = (&self.spline, &self.grad, &self.limits, self.eval.n_vars);
         let e = &mut self.eval;
@@ -279,13 +382,11 @@ impl<D: InverseDynamics> Problem<D> {
         let l = &self.layout;
         let rows = |r: &Range<usize>| r.start * nh..r.end * nh;
         let (g, jac) = (&mut e.constraints, &mut e.jacobian);
-        velocity(
-            s,
-            gr,
-            lim,
-            &mut g[l.velocity.clone()],
-            &mut jac[rows(&l.velocity)],
-        );
+        let (gv, jv) = (&mut g[l.velocity.clone()], &mut jac[rows(&l.velocity)]);
+        match self.options.velocity {
+            VelocityRows::Interval => velocity(s, gr, lim, gv, jv),
+            VelocityRows::Hull => velocity_hull(s, gr, lim, gv, jv),
+        }
         acceleration(
             s,
             gr,
@@ -308,6 +409,9 @@ impl<D: InverseDynamics> Problem<D> {
             CurrentMode::Candidates => current_candidates(s, gr, lim, dy, abs, sc, gc, jc),
             CurrentMode::Dense { samples } => {
                 current_dense(s, gr, lim, dy, abs, samples, sc, gc, jc)
+            }
+            CurrentMode::Exact { windows, samples } => {
+                current_exact(s, gr, lim, dy, abs, windows, samples, sc, gc, jc)
             }
         }
         Ok(&self.eval)

@@ -1,12 +1,10 @@
-//! Assembling and solving the spline system (math in the [module docs](super)).
-
-use super::{tridiag::Tridiag, Spline, SplineError};
+use super::{tridiag::Tridiag, KnotKind, KnotLayout, Spline, SplineError};
 use nalgebra::DMatrix;
 
 impl Spline {
-    /// Builds the spline through the real via-points `via` (rows = points, cols = joints, rad)
-    /// with interval lengths `h` (s, length `via.nrows() + 1`: the two virtual knots add two
-    /// intervals and `m + 1` points have `m` gaps).
+    /// Builds the spline of the paper's class through the real via-points `via` (rows = points,
+    /// cols = joints, rad) with interval lengths `h` (s, length `via.nrows() + 1`: the two
+    /// virtual knots add two intervals and `m + 1` points have `m` gaps).
     ///
     /// # Errors
     /// [`SplineError`] naming the field: fewer than 2 points, no joints, wrong length of `h`,
@@ -26,6 +24,37 @@ impl Spline {
         if via.nrows() < 2 {
             return Err(SplineError::TooFewPoints { got: via.nrows() });
         }
+        Self::with_layout(via, KnotLayout::paper(via.nrows() - 1), h, &[])
+    }
+
+    /// Builds the spline through `via` (rad) with the knots of `layout`, interval lengths `h`
+    /// (s, one per gap between consecutive knots: `layout.knot_count() - 1`) and the positions
+    /// of the free knots `free` (rad, joint-major: `free[j * layout.free_count() + p]`).
+    ///
+    /// # Errors
+    /// As [`Spline::new`], and [`SplineError::LayoutSegments`], [`SplineError::WrongFreeCount`],
+    /// [`SplineError::NonFiniteFree`].
+    ///
+    /// # Example
+    /// ```
+    /// use cubearm::spline::{KnotLayout, Spline};
+    /// use nalgebra::DMatrix;
+    /// let via = DMatrix::from_row_slice(2, 1, &[0.0, 1.0]);
+    /// let layout = KnotLayout::uniform(1, 3).unwrap(); // P0, virtual, free, virtual, P1
+    /// let s = Spline::with_layout(&via, layout, &[0.3, 0.7, 0.7, 0.3], &[0.6]).unwrap();
+    /// let mut q = [0.0];
+    /// s.position_at(1.0, &mut q); // the free knot, at t = 0.3 + 0.7
+    /// assert!((q[0] - 0.6).abs() < 1e-12);
+    /// ```
+    pub fn with_layout(
+        via: &DMatrix<f64>,
+        layout: KnotLayout,
+        h: &[f64],
+        free: &[f64],
+    ) -> Result<Self, SplineError> {
+        if via.nrows() < 2 {
+            return Err(SplineError::TooFewPoints { got: via.nrows() });
+        }
         if via.ncols() == 0 {
             return Err(SplineError::NoJoints);
         }
@@ -42,34 +71,80 @@ impl Spline {
             }
         }
         let (m, joints) = (via.nrows() - 1, via.ncols());
-        let n = m + 3;
+        if layout.segments() != m {
+            return Err(SplineError::LayoutSegments {
+                expected: m,
+                got: layout.segments(),
+            });
+        }
+        let kinds = layout.kinds();
+        let n = kinds.len();
+        let mut via_knots = vec![0; m + 1];
+        let mut free_knots = Vec::with_capacity(layout.free_count());
+        for (k, kind) in kinds.iter().enumerate() {
+            match *kind {
+                KnotKind::Via(p) => via_knots[p] = k,
+                KnotKind::Free(_) => free_knots.push(k),
+                KnotKind::Virtual => {}
+            }
+        }
         let mut s = Spline {
             via: via.clone(),
-            h: vec![1.0; m + 2],
+            layout,
+            kinds,
+            via_knots,
+            free_knots,
+            h: vec![1.0; n - 1],
             t: vec![0.0; n],
             q: DMatrix::zeros(n, joints),
             alpha: DMatrix::zeros(n, joints),
             sys: Tridiag::default(),
         };
-        s.sys.resize(m + 1);
+        s.sys.resize(n - 2);
         for j in 0..joints {
             for p in 0..=m {
-                let k = s.knot_of_point(p);
+                let k = s.via_knots[p];
                 s.q[(k, j)] = via[(p, j)];
             }
         }
+        s.set_free(free)?;
         s.rebuild(h)?;
         Ok(s)
     }
 
-    /// Re-times the spline with new interval lengths `h` (s), reusing every buffer (no
-    /// allocation). On a validation error the spline is left unchanged.
+    /// Sets the free knot positions (rad, joint-major) without rebuilding; call
+    /// [`Spline::rebuild`] next. On an error the spline is left unchanged.
+    fn set_free(&mut self, free: &[f64]) -> Result<(), SplineError> {
+        let nf = self.free_count();
+        if free.len() != nf * self.joints() {
+            return Err(SplineError::WrongFreeCount {
+                expected: nf * self.joints(),
+                got: free.len(),
+            });
+        }
+        if let Some((index, &value)) = free.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(SplineError::NonFiniteFree { index, value });
+        }
+        for j in 0..self.joints() {
+            for (p, &k) in self.free_knots.iter().enumerate() {
+                self.q[(k, j)] = free[j * nf + p];
+            }
+        }
+        Ok(())
+    }
+
+    /// Rebuilds with new interval lengths `h` (s) and free knot positions `free` (rad,
+    /// joint-major), reusing every buffer. On a validation error the spline is left unchanged.
     ///
     /// # Errors
-    /// [`SplineError::WrongIntervalCount`], [`SplineError::BadInterval`];
-    /// [`SplineError::Singular`] only after floating-point overflow (then the contents are
-    /// unspecified).
-    pub fn rebuild(&mut self, h: &[f64]) -> Result<(), SplineError> {
+    /// As [`Spline::rebuild`] and [`Spline::with_layout`].
+    pub fn rebuild_with(&mut self, h: &[f64], free: &[f64]) -> Result<(), SplineError> {
+        self.check_h(h)?;
+        self.set_free(free)?;
+        self.rebuild(h)
+    }
+
+    fn check_h(&self, h: &[f64]) -> Result<(), SplineError> {
         if h.len() != self.h.len() {
             return Err(SplineError::WrongIntervalCount {
                 expected: self.h.len(),
@@ -83,6 +158,18 @@ impl Spline {
         {
             return Err(SplineError::BadInterval { index, value });
         }
+        Ok(())
+    }
+
+    /// Re-times the spline with new interval lengths `h` (s), reusing every buffer (no
+    /// allocation). On a validation error the spline is left unchanged.
+    ///
+    /// # Errors
+    /// [`SplineError::WrongIntervalCount`], [`SplineError::BadInterval`];
+    /// [`SplineError::Singular`] only after floating-point overflow (then the contents are
+    /// unspecified).
+    pub fn rebuild(&mut self, h: &[f64]) -> Result<(), SplineError> {
+        self.check_h(h)?;
         self.h.copy_from_slice(h);
         for (k, &hk) in h.iter().enumerate() {
             self.t[k + 1] = self.t[k] + hk;
@@ -146,12 +233,13 @@ impl Spline {
         self.alpha[(n - 1, j)] = 0.0;
     }
 
-    /// Adds `dR/dh` (partials at fixed knot accelerations; the virtual positions move with
-    /// `h_0` and `h_{n-2}`) of joint `j` into `out`, row-major `(m + 1) x (m + 2)`: row `r` is
-    /// knot `r + 1`'s residual, column `l` the derivative w.r.t. `h_l`.
-    pub(crate) fn residual_dh(&self, j: usize, out: &mut [f64]) {
+    /// Adds `dR/dx` (partials at fixed knot accelerations; the virtual positions move with
+    /// `h_0` and `h_{n-2}`) of joint `j` into `out`, row-major `(n - 2) x (n - 1 + free)`: row
+    /// `r` is knot `r + 1`'s residual, column `l < n - 1` the derivative w.r.t. `h_l`, column
+    /// `n - 1 + p` w.r.t. free knot `p`'s position (of joint `j`).
+    pub(crate) fn residual_dx(&self, j: usize, out: &mut [f64]) {
         let n = self.t.len();
-        let nh = n - 1;
+        let nh = n - 1 + self.free_count();
         let (h, a, q) = (&self.h, self.alpha.column(j), self.q.column(j));
         let mut add = |k: usize, l: usize, v: f64| out[(k - 1) * nh + l] += v;
         for (l, &hl) in h.iter().enumerate() {
@@ -181,6 +269,14 @@ impl Spline {
         let dq = h[l] * a[l] / 3.0; // d q_{n-2} / d h_{n-2}; rows n-2 (as q_k), n-3 (as q_{k+1})
         add(n - 2, l, (6.0 / h[l] + 6.0 / h[n - 3]) * dq);
         add(n - 3, l, (-6.0 / h[n - 3]) * dq);
+        // R_k = ... - 6 (q_{k+1} - q_k)/h_k + 6 (q_k - q_{k-1})/h_{k-1}: a free q_p enters rows
+        // kp - 1, kp, kp + 1 (never rows 0 or n - 1: free knots are not next to the ends)
+        for (p, &kp) in self.free_knots.iter().enumerate() {
+            let c = n - 1 + p;
+            add(kp - 1, c, -6.0 / h[kp - 1]);
+            add(kp, c, 6.0 / h[kp] + 6.0 / h[kp - 1]);
+            add(kp + 1, c, -6.0 / h[kp]);
+        }
     }
 
     /// Solves the factored system in place for `width` right-hand sides stored row-major in

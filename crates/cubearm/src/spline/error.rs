@@ -38,6 +38,37 @@ pub enum SplineError {
         /// Offending value, rad.
         value: f64,
     },
+    /// A knot layout puts too few knots into a segment (the first and last segments hold the
+    /// virtual knots), or has no segment.
+    BadLayout {
+        /// Segment index (0-based).
+        segment: usize,
+        /// Knots inserted there.
+        inserted: usize,
+        /// The least it needs.
+        min: usize,
+    },
+    /// The layout's segment count does not match the via-points.
+    LayoutSegments {
+        /// Segments of the via-points (points - 1).
+        expected: usize,
+        /// Segments of the layout.
+        got: usize,
+    },
+    /// Wrong number of free knot positions (`joints * free knots`).
+    WrongFreeCount {
+        /// Required length.
+        expected: usize,
+        /// Length given.
+        got: usize,
+    },
+    /// A free knot position is not finite.
+    NonFiniteFree {
+        /// Position in the free-position vector (joint-major, 0-based).
+        index: usize,
+        /// Offending value, rad.
+        value: f64,
+    },
     /// The spline system became numerically singular (a zero pivot); cannot happen for finite
     /// positive `h`, reported instead of dividing by zero after overflow.
     Singular,
@@ -52,7 +83,7 @@ impl fmt::Display for SplineError {
             Self::NoJoints => write!(f, "via: need at least 1 joint (column), got 0"),
             Self::WrongIntervalCount { expected, got } => write!(
                 f,
-                "h: need {expected} interval lengths (via-points + 1, virtual knots included), got {got}"
+                "h: need {expected} interval lengths (one per gap between knots: via-points + 1 in the paper's class), got {got}"
             ),
             Self::BadInterval { index, value } => {
                 write!(f, "h[{index}]: interval length must be finite and > 0 s, got {value}")
@@ -64,6 +95,26 @@ impl fmt::Display for SplineError {
             } => write!(
                 f,
                 "via[{point}] joint {joint}: position must be finite, got {value}"
+            ),
+            Self::BadLayout {
+                segment,
+                inserted,
+                min,
+            } => write!(
+                f,
+                "knot layout: segment {segment} needs at least {min} inserted knots, got {inserted}"
+            ),
+            Self::LayoutSegments { expected, got } => write!(
+                f,
+                "knot layout: {got} segments for {expected} gaps between the via-points"
+            ),
+            Self::WrongFreeCount { expected, got } => write!(
+                f,
+                "free knot positions: need {expected} (joints x free knots), got {got}"
+            ),
+            Self::NonFiniteFree { index, value } => write!(
+                f,
+                "free knot position [{index}] must be finite, got {value}"
             ),
             Self::Singular => write!(f, "h: spline system is numerically singular"),
         }

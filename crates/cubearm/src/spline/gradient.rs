@@ -1,8 +1,9 @@
-//! Analytic derivatives of the spline w.r.t. the interval lengths `h`.
+//! Analytic derivatives of the spline w.r.t. its variables: the interval lengths `h` and the
+//! free knot positions.
 
 use super::{
     basis::{basis, basis_dh, combine},
-    Spline,
+    KnotKind, Spline,
 };
 
 /// Derivatives of a [`Spline`] w.r.t. its interval lengths `h` (s), by implicit
@@ -11,7 +12,15 @@ use super::{
 /// joint and `l`). The virtual positions follow from `q_1 = q_0 + h_0^2 a_1/6` and
 /// `q_{n-2} = q_{n-1} + h_{n-2}^2 a_{n-2}/6`.
 ///
-/// Every row below is a gradient over `h` (length `m + 2`).
+/// **Variables.** The spline's variables are `x = [h, q_free]`: the `n - 1` interval lengths,
+/// then the free knot positions joint-major (`n - 1 + j * free + p`), [`SplineGradient::n_vars`]
+/// in all (`m + 2` in the paper's class). A quantity of joint `j` depends on `h` and on joint
+/// `j`'s free positions only, so the per-joint rows below ([`SplineGradient::d_acceleration`],
+/// [`SplineGradient::d_position`], [`SplineGradient::d_squared_jerk`]) are *local*: length
+/// [`SplineGradient::width`] `= n - 1 + free`, the `h` columns then joint `j`'s free columns;
+/// [`SplineGradient::add_partial`] writes into a full row over `x`. The free positions enter
+/// the system's right-hand side only: `da/dq_free = -A^{-1} dR/dq_free` from the same
+/// factorisation.
 ///
 /// ```
 /// use cubearm::spline::{Spline, SplineGradient};
@@ -34,12 +43,13 @@ use super::{
 pub struct SplineGradient {
     n: usize,
     nh: usize,
+    nf: usize,
     joints: usize,
-    /// `d a_k / d h_l` at `[(j * n + k) * nh + l]`, rad/s^3.
+    /// `d a_k / d x_l` (local columns) at `[(j * n + k) * width + l]`.
     d_alpha: Vec<f64>,
-    /// `d q_k / d h_l`, same layout (zero for real knots), rad/s.
+    /// `d q_k / d x_l`, same layout (non-zero for the virtual knots only).
     d_q: Vec<f64>,
-    /// `d (squared jerk of joint j) / d h_l` at `[j * nh + l]`.
+    /// `d (squared jerk of joint j) / d x_l` at `[j * width + l]`.
     d_sq_jerk: Vec<f64>,
 }
 
@@ -54,32 +64,35 @@ impl SplineGradient {
     /// Recomputes the derivatives for `spline`, reusing the buffers (no allocation while the
     /// shape stays the same).
     pub fn update(&mut self, spline: &Spline) {
-        let (n, nh, nj) = (
+        let (n, nh, nf, nj) = (
             spline.knot_count(),
             spline.interval_count(),
+            spline.free_count(),
             spline.joints(),
         );
-        if (n, nh, nj) != (self.n, self.nh, self.joints) {
+        let w = nh + nf;
+        if (n, nh, nf, nj) != (self.n, self.nh, self.nf, self.joints) {
             *self = Self {
                 n,
                 nh,
+                nf,
                 joints: nj,
-                d_alpha: vec![0.0; nj * n * nh],
-                d_q: vec![0.0; nj * n * nh],
-                d_sq_jerk: vec![0.0; nj * nh],
+                d_alpha: vec![0.0; nj * n * w],
+                d_q: vec![0.0; nj * n * w],
+                d_sq_jerk: vec![0.0; nj * w],
             };
         }
         let (h, a) = (spline.h(), spline.knot_accelerations());
         for j in 0..nj {
-            // rows 1..n-2 of joint j's block form the (m + 1) x (m + 2) right-hand side -dR/dh
-            let block = &mut self.d_alpha[(j * n + 1) * nh..(j * n + n - 1) * nh];
+            // rows 1..n-2 of joint j's block form the (n - 2) x width right-hand side -dR/dx
+            let block = &mut self.d_alpha[(j * n + 1) * w..(j * n + n - 1) * w];
             block.fill(0.0);
-            spline.residual_dh(j, block);
+            spline.residual_dx(j, block);
             block.iter_mut().for_each(|x| *x = -*x);
-            spline.solve_rows_in_place(block, nh);
+            spline.solve_rows_in_place(block, w);
             for (k, hk, lk) in [(1, h[0], 0), (n - 2, h[n - 2], n - 2)] {
-                let base = (j * n + k) * nh;
-                for l in 0..nh {
+                let base = (j * n + k) * w;
+                for l in 0..w {
                     let mut d = hk * hk * self.d_alpha[base + l];
                     if l == lk {
                         d += 2.0 * hk * a[(k, j)];
@@ -87,12 +100,12 @@ impl SplineGradient {
                     self.d_q[base + l] = d / 6.0;
                 }
             }
-            let out = &mut self.d_sq_jerk[j * nh..(j + 1) * nh];
+            let out = &mut self.d_sq_jerk[j * w..(j + 1) * w];
             out.fill(0.0);
             for (i, &hi) in h.iter().enumerate() {
                 let da = a[(i + 1, j)] - a[(i, j)];
-                let (r0, r1) = ((j * n + i) * nh, (j * n + i + 1) * nh);
-                let (d0, d1) = (&self.d_alpha[r0..r0 + nh], &self.d_alpha[r1..r1 + nh]);
+                let (r0, r1) = ((j * n + i) * w, (j * n + i + 1) * w);
+                let (d0, d1) = (&self.d_alpha[r0..r0 + w], &self.d_alpha[r1..r1 + w]);
                 for ((o, x1), x0) in out.iter_mut().zip(d1).zip(d0) {
                     *o += 2.0 * da * (x1 - x0) / hi;
                 }
@@ -101,9 +114,21 @@ impl SplineGradient {
         }
     }
 
-    /// Number of variables `m + 2` (length of every gradient row).
+    /// Number of variables `n - 1 + joints * free` (length of a full row over `x`; `m + 2` in
+    /// the paper's class).
+    pub fn n_vars(&self) -> usize {
+        self.nh + self.joints * self.nf
+    }
+
+    /// Length of the local per-joint rows: `n - 1 + free`.
+    pub fn width(&self) -> usize {
+        self.nh + self.nf
+    }
+
+    /// Same as [`SplineGradient::width`] (kept for callers of the paper's class, where it is
+    /// also the variable count `m + 2`).
     pub fn len(&self) -> usize {
-        self.nh
+        self.width()
     }
 
     /// Always false for a computed gradient (a spline has at least 3 intervals).
@@ -111,25 +136,50 @@ impl SplineGradient {
         self.nh == 0
     }
 
-    /// `d a_k / d h` of knot `k`, joint `j`, rad/s^3 (zero for the end knots).
+    /// Full-row column of free knot `p`'s position of joint `j`.
+    pub fn free_column(&self, j: usize, p: usize) -> usize {
+        self.nh + j * self.nf + p
+    }
+
+    /// `d a_k / d x` of knot `k`, joint `j` (local row), rad/s^3 per s or 1/s^2 per rad (zero
+    /// for the end knots).
     pub fn d_acceleration(&self, k: usize, j: usize) -> &[f64] {
-        let b = (j * self.n + k) * self.nh;
-        &self.d_alpha[b..b + self.nh]
+        let w = self.width();
+        let b = (j * self.n + k) * w;
+        &self.d_alpha[b..b + w]
     }
 
-    /// `d q_k / d h` of knot `k`, joint `j`, rad/s (non-zero only for the virtual knots).
+    /// `d q_k / d x` of knot `k`, joint `j` (local row; non-zero only for the virtual knots).
     pub fn d_position(&self, k: usize, j: usize) -> &[f64] {
-        let b = (j * self.n + k) * self.nh;
-        &self.d_q[b..b + self.nh]
+        let w = self.width();
+        let b = (j * self.n + k) * w;
+        &self.d_q[b..b + w]
     }
 
-    /// Gradient of [`Spline::squared_jerk`] of joint `j`, rad^2/s^6.
+    /// Gradient of [`Spline::squared_jerk`] of joint `j` (local row).
     pub fn d_squared_jerk(&self, j: usize) -> &[f64] {
-        &self.d_sq_jerk[j * self.nh..(j + 1) * self.nh]
+        let w = self.width();
+        &self.d_sq_jerk[j * w..(j + 1) * w]
     }
 
-    /// Adds to `out` the gradient w.r.t. `h`, **at fixed local offset** `s` (s) on interval
-    /// `i`, of `sum_o c[o] * d^o Q_j / dt^o` (position, velocity, acceleration, jerk).
+    /// Adds `scale * local` (a local row of joint `j`) into the full row `out`.
+    pub fn add_local(&self, j: usize, scale: f64, local: &[f64], out: &mut [f64]) {
+        if scale == 0.0 {
+            return;
+        }
+        let (nh, nf) = (self.nh, self.nf);
+        for (o, r) in out[..nh].iter_mut().zip(&local[..nh]) {
+            *o += scale * r;
+        }
+        let q = &mut out[nh + j * nf..nh + (j + 1) * nf];
+        for (o, r) in q.iter_mut().zip(&local[nh..]) {
+            *o += scale * r;
+        }
+    }
+
+    /// Adds to the full row `out` (length [`SplineGradient::n_vars`]) the gradient w.r.t. `x`,
+    /// **at fixed local offset** `s` (s) on interval `i`, of
+    /// `sum_o c[o] * d^o Q_j / dt^o` (position, velocity, acceleration, jerk).
     ///
     /// For a point that moves with `h` (an interval end, a stationary point) add the chain-rule
     /// term `d^(o+1) Q_j/dt^(o+1) * ds/dh` yourself; at a stationary point of the same quantity
@@ -143,30 +193,23 @@ impl SplineGradient {
         c: [f64; 4],
         out: &mut [f64],
     ) {
-        let nh = self.nh;
+        debug_assert_eq!(out.len(), self.n_vars());
         let h = spline.h()[i];
         let b = combine(basis, c, s, h);
         let (a, q) = (spline.knot_accelerations(), spline.knot_positions());
-        let axpy = |out: &mut [f64], w: f64, row: &[f64]| {
-            if w != 0.0 {
-                for (o, r) in out.iter_mut().zip(row) {
-                    *o += w * r;
-                }
-            }
-        };
         if i > 0 {
-            axpy(out, b[0], self.d_acceleration(i, j));
+            self.add_local(j, b[0], self.d_acceleration(i, j), out);
         }
         if i + 2 < self.n {
-            axpy(out, b[1], self.d_acceleration(i + 1, j));
+            self.add_local(j, b[1], self.d_acceleration(i + 1, j), out);
         }
-        if spline.is_virtual(i + 1) {
-            axpy(out, b[2], self.d_position(i + 1, j));
+        for (k, bk) in [(i + 1, b[2]), (i, b[3])] {
+            match spline.knot_kind(k) {
+                KnotKind::Virtual => self.add_local(j, bk, self.d_position(k, j), out),
+                KnotKind::Free(p) => out[self.free_column(j, p)] += bk,
+                KnotKind::Via(_) => {}
+            }
         }
-        if spline.is_virtual(i) {
-            axpy(out, b[3], self.d_position(i, j));
-        }
-        debug_assert_eq!(out.len(), nh);
         let bh = combine(basis_dh, c, s, h);
         out[i] +=
             bh[0] * a[(i, j)] + bh[1] * a[(i + 1, j)] + bh[2] * q[(i + 1, j)] + bh[3] * q[(i, j)];

@@ -1,6 +1,7 @@
-//! Rest-to-rest C2 cubic splines through joint via-points (Gasparetto & Zanotto 2007).
+//! Rest-to-rest C2 cubic splines through joint via-points (Gasparetto & Zanotto 2007), and the
+//! richer class with free knots inserted between the via-points.
 //!
-//! # Knots
+//! # Knots (the paper's class)
 //! `m + 1` real via-points `P_0..P_m` (m >= 1) and `m + 2` interval lengths `h_0..h_{m+1}` (s)
 //! give `n = m + 3` knots: the real points with two *virtual* knots inserted second and
 //! second-to-last, at times `t_0 = 0`, `t_{k+1} = t_k + h_k`:
@@ -13,6 +14,15 @@
 //! Per joint the spline is the C2 cubic through all knots with knot accelerations `a_k`
 //! (piecewise formula in [`Spline::value`]), zero velocity **and** zero acceleration at both ends.
 //! The virtual positions `v_a`, `v_b` are the two extra unknowns that make this possible.
+//!
+//! # Inserted knots (beyond the paper)
+//! A [`KnotLayout`] inserts any number of knots into each segment between two via-points; the
+//! first inserted knot of the whole spline and the last are the virtual knots above, every
+//! other inserted knot is *free*: its position per joint is given (a planner variable), like a
+//! via-point's. The system below is unchanged (free positions only enter the right-hand side),
+//! and `d a / d q_free` comes from the same factorisation. A C2 cubic spline is
+//! piecewise-constant jerk: more knots with free times and positions let it approach the
+//! bang-bang jerk profile of a time-optimal move, which one cubic per via-point gap cannot.
 //!
 //! # Linear system (see [`build`](self) for the code)
 //! Velocity continuity at the interior knots `k = 1..n-2` reads
@@ -52,6 +62,7 @@ mod error;
 mod eval;
 mod extremes;
 mod gradient;
+mod layout;
 mod tridiag;
 
 pub(crate) use basis::basis;
@@ -60,25 +71,35 @@ pub use eval::Samples;
 pub(crate) use extremes::quadratic_roots;
 pub use extremes::{Extremum, Place, Range, Roots};
 pub use gradient::SplineGradient;
+pub use layout::{KnotKind, KnotLayout};
 
 use nalgebra::DMatrix;
 
 /// A rest-to-rest C2 cubic spline per joint through `m + 1` real via-points plus two virtual
-/// knots; positions in rad, times in s. Build with [`Spline::new`], re-time with
+/// knots (and any free knots of its [`KnotLayout`]); positions in rad, times in s. Build with
+/// [`Spline::new`] (the paper's class) or [`Spline::with_layout`], re-time with
 /// [`Spline::rebuild`] (no allocation).
 #[derive(Debug, Clone)]
 pub struct Spline {
     /// Real via-points, `(m + 1) x J`, rad.
     via: DMatrix<f64>,
-    /// Interval lengths, `m + 2`, s.
+    /// Which knots are inserted where.
+    layout: KnotLayout,
+    /// Kind of every knot.
+    kinds: Vec<KnotKind>,
+    /// Knot index of every via-point.
+    via_knots: Vec<usize>,
+    /// Knot index of every free knot.
+    free_knots: Vec<usize>,
+    /// Interval lengths, `n - 1`, s.
     h: Vec<f64>,
-    /// Knot times, `n = m + 3`, s.
+    /// Knot times, `n`, s.
     t: Vec<f64>,
     /// Knot positions, `n x J`, rad (virtual rows 1 and n-2 computed).
     q: DMatrix<f64>,
     /// Knot accelerations, `n x J`, rad/s^2 (rows 0 and n-1 are zero).
     alpha: DMatrix<f64>,
-    /// The `(m + 1) x (m + 1)` tridiagonal system in `a_1..a_{n-2}`, factored.
+    /// The `(n - 2) x (n - 2)` tridiagonal system in `a_1..a_{n-2}`, factored.
     sys: tridiag::Tridiag,
 }
 
@@ -109,14 +130,47 @@ impl Spline {
         self.via.ncols()
     }
 
-    /// Number of knots `n = m + 3` (real via-points plus the two virtual ones).
+    /// Number of knots `n` (`m + 3` in the paper's class: real via-points plus the two virtual
+    /// ones; plus the free knots of the layout).
     pub fn knot_count(&self) -> usize {
         self.t.len()
     }
 
-    /// Number of intervals `m + 2` (= length of [`Spline::h`], the planner's variable count).
+    /// Number of intervals `n - 1` (= length of [`Spline::h`]).
     pub fn interval_count(&self) -> usize {
         self.h.len()
+    }
+
+    /// The knot layout.
+    pub fn layout(&self) -> &KnotLayout {
+        &self.layout
+    }
+
+    /// Number of free knots (0 in the paper's class).
+    pub fn free_count(&self) -> usize {
+        self.free_knots.len()
+    }
+
+    /// What knot `k` is.
+    pub fn knot_kind(&self, k: usize) -> KnotKind {
+        self.kinds[k]
+    }
+
+    /// Knot index of free knot `p`.
+    pub fn free_knot(&self, p: usize) -> usize {
+        self.free_knots[p]
+    }
+
+    /// The free knot positions, joint-major (`[j * free_count + p]`), rad.
+    pub fn free_positions(&self) -> Vec<f64> {
+        let nf = self.free_count();
+        let mut out = vec![0.0; nf * self.joints()];
+        for j in 0..self.joints() {
+            for (p, &k) in self.free_knots.iter().enumerate() {
+                out[j * nf + p] = self.q[(k, j)];
+            }
+        }
+        out
     }
 
     /// The real via-points, `(m + 1) x J`, rad.
@@ -154,20 +208,13 @@ impl Spline {
         k == 1 || k + 2 == self.t.len()
     }
 
-    /// Knot index of real via-point `p` (0-based row of the via matrix): 0, then `p + 1`, and
-    /// `n - 1` for the last one.
+    /// Knot index of real via-point `p` (0-based row of the via matrix); in the paper's class 0,
+    /// then `p + 1`, and `n - 1` for the last one.
     pub fn knot_of_point(&self, p: usize) -> usize {
-        let m = self.via.nrows() - 1;
-        if p == 0 {
-            0
-        } else if p == m {
-            self.t.len() - 1
-        } else {
-            p + 1
-        }
+        self.via_knots[p]
     }
 
-    /// The `(m + 1) x (m + 1)` system matrix in the unknowns `a_1..a_{n-2}` (dense copy, for
+    /// The `(n - 2) x (n - 2)` system matrix in the unknowns `a_1..a_{n-2}` (dense copy, for
     /// inspection and tests); entries in s.
     pub fn system_matrix(&self) -> DMatrix<f64> {
         self.sys.to_dense()
