@@ -211,12 +211,13 @@ impl PyPlanProblem {
         })
     }
 
-    /// Objective, gradient (m + 2,), constraints g >= 0 (rows,), Jacobian (rows, m + 2) at h (s).
+    /// Objective, gradient (n_vars,), constraints g >= 0 (rows,), Jacobian (rows, n_vars) at
+    /// x = [h (s), free knot positions (rad)] (the paper's class: h only, m + 2).
     #[allow(clippy::type_complexity)]
     fn evaluate<'py>(
         &mut self,
         py: Python<'py>,
-        h: Vec<f64>,
+        x: Vec<f64>,
     ) -> PyResult<(
         f64,
         Bound<'py, PyArrayDyn<f64>>,
@@ -225,7 +226,7 @@ impl PyPlanProblem {
     )> {
         guard(py, || {
             let n = self.inner.n_vars();
-            let e = self.inner.evaluate(&h).map_err(|e| to_py(py, e.into()))?;
+            let e = self.inner.evaluate(&x).map_err(|e| to_py(py, e.into()))?;
             let rows = e.constraints.len();
             Ok((
                 e.objective,

@@ -140,6 +140,11 @@ pub struct Plan {
     pub stats: PlanStats,
 }
 
+/// Largest [`PlanOptions::check_rate_hz`], Hz.
+pub const MAX_CHECK_RATE_HZ: f64 = 1e5;
+/// Largest number of inserted knots per segment of [`Method::Knots`].
+pub const MAX_KNOTS_PER_SEGMENT: usize = 16;
+
 /// The robot file's limits and, where a joint has a motor model, its current coefficients
 /// (zero without one: they are only read with a current limit, and [`plan`] then requires
 /// every motor, see [`PlanError::MissingMotor`]).
@@ -229,11 +234,43 @@ pub fn plan_with<D: InverseDynamics + Clone + Sync>(
             value: opts.check_rate_hz,
         });
     }
-    if let Method::Knots { per_segment: 0 } = opts.method {
+    // bounds that keep the work and the memory of one call finite (a typo of 1e300 Hz or
+    // 2^63 knots is an input error, not an allocation failure)
+    if opts.check_rate_hz > MAX_CHECK_RATE_HZ {
         return Err(PlanError::Option {
-            name: "knots per segment",
-            rule: "must be >= 1",
-            value: 0.0,
+            name: "check_rate_hz",
+            rule: "must be <= 1e5 Hz",
+            value: opts.check_rate_hz,
+        });
+    }
+    if let Method::Knots { per_segment } = opts.method {
+        if !(1..=MAX_KNOTS_PER_SEGMENT).contains(&per_segment) {
+            return Err(PlanError::Option {
+                name: "knots per segment",
+                rule: "must be in 1..=16",
+                value: per_segment as f64,
+            });
+        }
+    }
+    let samples = match opts.current_mode {
+        CurrentMode::Dense { samples } => Some(samples),
+        CurrentMode::Exact { windows, samples } => {
+            if !(1..=16).contains(&windows) {
+                return Err(PlanError::Option {
+                    name: "current windows per interval",
+                    rule: "must be in 1..=16",
+                    value: windows as f64,
+                });
+            }
+            Some(samples)
+        }
+        _ => None,
+    };
+    if let Some(n) = samples.filter(|n| !(2..=1000).contains(n)) {
+        return Err(PlanError::Option {
+            name: "current samples",
+            rule: "must be in 2..=1000 per interval (window)",
+            value: n as f64,
         });
     }
     let joints = opts.limits.clone().unwrap_or(joints);

@@ -48,6 +48,13 @@ pub enum SplineError {
         /// The least it needs.
         min: usize,
     },
+    /// A knot layout inserts more than [`crate::spline::MAX_INSERTED`] knots into a segment.
+    TooManyKnots {
+        /// Segment index (0-based).
+        segment: usize,
+        /// Knots inserted there.
+        inserted: usize,
+    },
     /// The layout's segment count does not match the via-points.
     LayoutSegments {
         /// Segments of the via-points (points - 1).
@@ -103,6 +110,11 @@ impl fmt::Display for SplineError {
             } => write!(
                 f,
                 "knot layout: segment {segment} needs at least {min} inserted knots, got {inserted}"
+            ),
+            Self::TooManyKnots { segment, inserted } => write!(
+                f,
+                "knot layout: segment {segment} may hold at most {} inserted knots, got {inserted}",
+                crate::spline::MAX_INSERTED
             ),
             Self::LayoutSegments { expected, got } => write!(
                 f,

@@ -37,12 +37,16 @@ pub struct KnotLayout {
     inserted: Vec<usize>,
 }
 
+/// Most knots one segment may hold (far above what the planner uses, 1-3: a bound on the
+/// work and memory of one spline).
+pub const MAX_INSERTED: usize = 64;
+
 impl KnotLayout {
     /// The layout with `inserted[s]` knots inserted in segment `s`.
     ///
     /// # Errors
     /// [`SplineError::BadLayout`] for no segment, or too few knots in the first or last segment
-    /// to hold the virtual knots.
+    /// to hold the virtual knots; [`SplineError::TooManyKnots`] above [`MAX_INSERTED`].
     pub fn new(inserted: Vec<usize>) -> Result<Self, SplineError> {
         let m = inserted.len();
         if m == 0 {
@@ -62,6 +66,12 @@ impl KnotLayout {
             }
         };
         for (s, &k) in inserted.iter().enumerate() {
+            if k > MAX_INSERTED {
+                return Err(SplineError::TooManyKnots {
+                    segment: s,
+                    inserted: k,
+                });
+            }
             if k < need(s) {
                 return Err(SplineError::BadLayout {
                     segment: s,

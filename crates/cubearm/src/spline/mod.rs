@@ -71,7 +71,7 @@ pub use eval::Samples;
 pub(crate) use extremes::quadratic_roots;
 pub use extremes::{Extremum, Place, Range, Roots};
 pub use gradient::SplineGradient;
-pub use layout::{KnotKind, KnotLayout};
+pub use layout::{KnotKind, KnotLayout, MAX_INSERTED};
 
 use nalgebra::DMatrix;
 
