@@ -42,6 +42,8 @@ pub struct QpSolver {
     /// Row values `a_r^T d - b_r`, kept up to date.
     s: Vec<f64>,
     is_active: Vec<bool>,
+    /// Rows to add first while violated (the previous QP's active set), empty for none.
+    preferred: Vec<bool>,
 }
 
 /// The solution: the step, the multipliers of every row (0 for inactive rows) and the number
@@ -57,6 +59,23 @@ pub struct QpSolution {
 }
 
 impl QpSolver {
+    /// Marks the rows that [`QpSolver::solve`] adds first while they are violated: the active
+    /// set of the previous, similar QP (a warm start of the dual method; any violated row may
+    /// be added, so the solution is the same). Measured on the planner's refinement at
+    /// kJ = 1e-6 (6 x 6 via-points, ~130 variables): see the notes for the step counts.
+    pub fn prefer(&mut self, rows: impl IntoIterator<Item = usize>, total: usize) {
+        self.preferred.clear();
+        self.preferred.resize(total, false);
+        for r in rows {
+            self.preferred[r] = true;
+        }
+    }
+
+    /// The rows active at the last solution.
+    pub fn active(&self) -> &[usize] {
+        &self.active
+    }
+
     fn resize(&mut self, n: usize) {
         if self.n != n {
             *self = Self {
@@ -132,9 +151,10 @@ impl QpSolver {
             })
             .collect();
         loop {
-            // most violated row, scaled by the row norm
-            let mut p = usize::MAX;
-            let mut worst = 0.0;
+            // most violated row, scaled by the row norm; a violated preferred row first
+            let (mut p, mut worst) = (usize::MAX, 0.0);
+            let (mut pp, mut pworst) = (usize::MAX, -1e-12);
+            let warm = self.preferred.len() == rows;
             for r in 0..rows {
                 if self.is_active[r] {
                     continue;
@@ -144,9 +164,16 @@ impl QpSolver {
                     worst = v;
                     p = r;
                 }
+                if warm && self.preferred[r] && v < pworst {
+                    pworst = v;
+                    pp = r;
+                }
             }
             if p == usize::MAX || worst > -1e-12 {
                 break;
+            }
+            if pp != usize::MAX {
+                p = pp;
             }
             self.u.push(0.0);
             // add p: the primal direction z and the dual direction r

@@ -243,6 +243,7 @@ pub fn solve<P: Nlp>(
     }
     let mut rho = 0.0f64;
     let mut qp = QpSolver::default();
+    let warm_qp = std::env::var_os("CUBEARM_COLD_QP").is_none();
     let mut sol = QpSolution::default();
     let mut lambda = vec![0.0; rows];
     let (mut qp_steps, mut iterations) = (0, 0);
@@ -301,6 +302,12 @@ pub fn solve<P: Nlp>(
             rhs[rows + 2 * k] = (ylo[k] - cur.x[k]).max(-radius);
             a[(rows + 2 * k + 1) * n + k] = -1.0;
             rhs[rows + 2 * k + 1] = -(yhi[k] - cur.x[k]).min(radius);
+        }
+        if warm_qp {
+            // the last QP's active rows (an elastic QP's have other indices: those past the
+            // rows are dropped)
+            let prev: Vec<usize> = qp.active().iter().copied().filter(|&r| r < total).collect();
+            qp.prefer(prev, total);
         }
         let mut res = qp.solve(&b, &cur.grad, &a, &rhs, settings.max_qp_steps, &mut sol);
         if res == Err(QpError::NotConvex) {
