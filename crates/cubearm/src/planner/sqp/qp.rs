@@ -44,6 +44,8 @@ pub struct QpSolver {
     is_active: Vec<bool>,
     /// Rows to add first while violated (the previous QP's active set), empty for none.
     preferred: Vec<bool>,
+    /// Rows known to hold at the solution, never looked at (empty for none).
+    skip: Vec<bool>,
 }
 
 /// The solution: the step, the multipliers of every row (0 for inactive rows) and the number
@@ -69,6 +71,15 @@ impl QpSolver {
         for r in rows {
             self.preferred[r] = true;
         }
+    }
+
+    /// Rows that the caller knows hold at the solution (e.g. rows that no step within a box
+    /// the QP's own rows enforce can violate): [`QpSolver::solve`] never evaluates them, which
+    /// saves its `O(rows n)` update per active-set change. `mask` empty: every row is used.
+    /// Their multipliers are 0.
+    pub fn skip_rows(&mut self, mask: &[bool]) {
+        self.skip.clear();
+        self.skip.extend_from_slice(mask);
     }
 
     /// The rows active at the last solution.
@@ -140,22 +151,29 @@ impl QpSolver {
         self.u.clear();
         self.is_active.clear();
         self.is_active.resize(rows, false);
+        // the rows looked at (all, or those not skipped)
+        let used: Vec<usize> = if self.skip.len() == rows {
+            (0..rows).filter(|&r| !self.skip[r]).collect()
+        } else {
+            (0..rows).collect()
+        };
         self.s.clear();
-        self.s
-            .extend((0..rows).map(|r| dot(&a[r * n..(r + 1) * n], &out.d) - rhs[r]));
+        self.s.resize(rows, 0.0);
+        for &r in &used {
+            self.s[r] = dot(&a[r * n..(r + 1) * n], &out.d) - rhs[r];
+        }
         out.steps = 0;
-        let scale: Vec<f64> = (0..rows)
-            .map(|r| {
-                let row = &a[r * n..(r + 1) * n];
-                1.0 / dot(row, row).sqrt().max(1e-300)
-            })
-            .collect();
+        let mut scale = vec![0.0; rows];
+        for &r in &used {
+            let row = &a[r * n..(r + 1) * n];
+            scale[r] = 1.0 / dot(row, row).sqrt().max(1e-300);
+        }
         loop {
             // most violated row, scaled by the row norm; a violated preferred row first
             let (mut p, mut worst) = (usize::MAX, 0.0);
             let (mut pp, mut pworst) = (usize::MAX, -1e-12);
             let warm = self.preferred.len() == rows;
-            for r in 0..rows {
+            for &r in &used {
                 if self.is_active[r] {
                     continue;
                 }
@@ -234,7 +252,7 @@ impl QpSolver {
                     for i in 0..n {
                         out.d[i] += t * self.z[i];
                     }
-                    for r in 0..rows {
+                    for &r in &used {
                         self.s[r] += t * dot(&a[r * n..(r + 1) * n], &self.z);
                     }
                 }

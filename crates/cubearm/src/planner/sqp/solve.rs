@@ -244,6 +244,9 @@ pub fn solve<P: Nlp>(
     let mut rho = 0.0f64;
     let mut qp = QpSolver::default();
     let warm_qp = std::env::var_os("CUBEARM_COLD_QP").is_none();
+    let screen = std::env::var_os("CUBEARM_NO_SCREEN").is_none();
+    let mut skip = vec![false; rows + 2 * n];
+    let mut l1 = vec![0.0; rows];
     let mut sol = QpSolution::default();
     let mut lambda = vec![0.0; rows];
     let (mut qp_steps, mut iterations) = (0, 0);
@@ -290,6 +293,9 @@ pub fn solve<P: Nlp>(
                 *bk = if has_hint { hk + qk } else { *qk };
             }
             a[..rows * n].copy_from_slice(&cur.jac);
+            for r in 0..rows {
+                l1[r] = cur.jac[r * n..(r + 1) * n].iter().map(|v| v.abs()).sum();
+            }
             fresh_b = false;
         }
         iterations += 1;
@@ -302,6 +308,14 @@ pub fn solve<P: Nlp>(
             rhs[rows + 2 * k] = (ylo[k] - cur.x[k]).max(-radius);
             a[(rows + 2 * k + 1) * n + k] = -1.0;
             rhs[rows + 2 * k + 1] = -(yhi[k] - cur.x[k]).min(radius);
+        }
+        // rows that no step within the trust box can violate are left out of the QP (exact:
+        // the box is among the QP's rows, so its solution lies inside): g_r - radius |J_r|_1 > 0
+        if screen {
+            for r in 0..rows {
+                skip[r] = -rhs[r] - radius * l1[r] > 0.0;
+            }
+            qp.skip_rows(&skip);
         }
         if warm_qp {
             // the last QP's active rows (an elastic QP's have other indices: those past the
@@ -383,7 +397,9 @@ pub fn solve<P: Nlp>(
             // curved active rows
             for r in 0..rows {
                 rhs[r] = -(trial.g[r] - dot(&cur.jac[r * n..(r + 1) * n], &d));
+                skip[r] = screen && -rhs[r] - radius * l1[r] > 0.0;
             }
+            qp.skip_rows(if screen { &skip } else { &[] });
             let mut soc = QpSolution::default();
             if qp
                 .solve(&b, &cur.grad, &a, &rhs, settings.max_qp_steps, &mut soc)
