@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 import cubearm
 import _planning_peers as peers
 from _blas import single_threaded_blas
-from _via_sets import random_walk
+from _via_sets import random_walk, uniform
 from cubearm import PlanningError
 from cubearm.limits import Limits
 from cubearm.trajectory import Trajectory
@@ -87,16 +87,19 @@ def test_rust_sqp_against_slsqp_and_trust_constr(limit: float | None) -> None:
     assert f["sqp"] <= f["trust-constr"] * (1 + 1e-4), f
 
 
-GAP = "known gap (measured): the refinement SQP stalls at kinks before the minimum-time optimum"
+def long_moves(seed: int, lo: int = 3, hi: int = 8) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    return uniform(R, int(rng.integers(lo, hi)), rng)
 
 
-@pytest.mark.parametrize("seed", [pytest.param(7, marks=pytest.mark.xfail(strict=True, reason=GAP + ": +8.4%")),
-                                  8,
-                                  pytest.param(9, marks=pytest.mark.xfail(strict=True, reason=GAP + ": +4.6%"))])
-def test_duration_against_direct_transcription_and_ruckig(seed: int) -> None:
+@pytest.mark.parametrize("kind,seed", [("walk", 7), ("walk", 8), ("walk", 9), ("walk", 10),
+                                       ("uniform", 100), ("uniform", 101), ("uniform", 102),
+                                       ("uniform", 103)])
+def test_duration_against_direct_transcription_and_ruckig(kind: str, seed: int) -> None:
     """kJ near 0, no current limit: within 3% of the DT optimum (24 pieces per segment) and
-    never longer than Ruckig stopping at every via-point."""
-    via = walk(seed, 3, 8)
+    never longer than Ruckig stopping at every via-point; random walks (short moves, the
+    acceleration and jerk limits bind) and uniform long moves (velocity cruises)."""
+    via = walk(seed, 3, 8) if kind == "walk" else long_moves(seed)
     t = cubearm.plan(R, via, kJ=1e-6, current_limit=None)
     dt = peers.direct_transcription(via, LIM, pieces=24)
     rk = peers.ruckig_rest_to_rest(via, LIM)
