@@ -78,6 +78,7 @@ fn full<D: InverseDynamics>(points: usize, mode: CurrentMode, dy: D, label: &str
     let opts = Options {
         abs_torque: true,
         current: mode,
+        ..Default::default()
     };
     let mut p = Problem::new(&via(points), limits(), Weights::default(), opts, dy).unwrap();
     let hv = h(points);

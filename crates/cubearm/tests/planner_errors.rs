@@ -195,6 +195,7 @@ fn problem_errors() {
     let dense1 = Options {
         abs_torque: true,
         current: CurrentMode::Dense { samples: 1 },
+        ..Default::default()
     };
     assert_eq!(
         q(lim2.clone(), w, dense1, 2),

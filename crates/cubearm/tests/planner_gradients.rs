@@ -7,7 +7,7 @@
 mod common;
 
 use common::{test_limits, Rng, TestDyn};
-use cubearm::planner::{CurrentMode, Options, Problem, Weights};
+use cubearm::planner::{CurrentMode, Options, Problem, VelocityRows, Weights};
 use cubearm::spline::KnotLayout;
 use nalgebra::DMatrix;
 
@@ -129,6 +129,7 @@ fn gradients_candidate_signed_torque() {
         Options {
             abs_torque: false,
             current: CurrentMode::Candidates,
+            ..Default::default()
         },
         24,
         0xdead_beef,
@@ -141,6 +142,7 @@ fn gradients_dense_current() {
         Options {
             abs_torque: true,
             current: CurrentMode::Dense { samples: 17 },
+            ..Default::default()
         },
         16,
         0x0bad_cafe,
@@ -156,6 +158,7 @@ fn gradients_exact_current() {
                 windows: 3,
                 samples: 4,
             },
+            ..Default::default()
         },
         16,
         0x5eed,
@@ -185,6 +188,7 @@ fn gradients_free_knots() {
             Options {
                 abs_torque: true,
                 current: CurrentMode::Dense { samples: 9 },
+                ..Default::default()
             },
             8,
         ),
@@ -195,8 +199,21 @@ fn gradients_free_knots() {
                     windows: 3,
                     samples: 4,
                 },
+                ..Default::default()
             },
             9,
+        ),
+        (
+            // the refinement's velocity rows (knot velocities, middle Bernstein coefficients)
+            Options {
+                abs_torque: true,
+                current: CurrentMode::Exact {
+                    windows: 3,
+                    samples: 4,
+                },
+                velocity: VelocityRows::Hull,
+            },
+            10,
         ),
     ] {
         let mut rng = Rng(seed);

@@ -44,6 +44,7 @@ fn evaluate_does_not_allocate() {
         let opts = Options {
             abs_torque: true,
             current: mode,
+            ..Default::default()
         };
         let mut p =
             Problem::new(&via, test_limits(6), Weights::default(), opts, TestDyn(6)).unwrap();

@@ -100,6 +100,13 @@ pub fn velocity_hull(
         }
         for i in 0..n - 1 {
             let r = j * per + n - 2 + i;
+            if i == 0 || i == n - 2 {
+                // at rest at both ends (v = a = 0): the first and last intervals' middle
+                // coefficients are 0 by construction; written exactly, not as rounding noise
+                // with a noise gradient
+                g[r] = 1.0;
+                continue;
+            }
             let h = spline.h()[i];
             let a = spline.knot_accelerations()[(i, j)];
             let b = spline.value(i, j, 0.0, 1) + 0.5 * h * a;

@@ -7,9 +7,12 @@
 //!
 //! Why written here rather than calling Clarabel or OSQP: the planner's subproblems are dense
 //! (every row of the reduced problem depends on every interval length), small (10-200
-//! variables) and mostly inactive (a few tens of the hundreds of rows bind). A dual active-set
-//! step costs `O(n^2)`; measured on the 6 x 8 planner QPs (`cargo run --release --example
-//! 02_qp_timing`): see the notes in that example for the numbers.
+//! variables), mostly inactive (a few tens of the hundreds of rows bind) and a sequence of
+//! similar problems: the dual active-set method takes the previous active set as a warm start
+//! ([`QpSolver::prefer`]) and skips rows the trust box rules out ([`QpSolver::skip_rows`]),
+//! which interior-point solvers cannot exploit. NOT yet measured against Clarabel on the
+//! planner's own QPs (an open item in the planner notes); measured here (thread CPU, perf, 4
+//! sets of 5-7 via-points, ~100-130 variables): 0.5-1.0 ms per SQP iteration at kT=10, kJ=1.
 #![allow(clippy::needless_range_loop)] // index loops mirror the linear algebra
 
 /// Why the QP has no solution.

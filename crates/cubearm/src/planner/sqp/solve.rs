@@ -243,8 +243,6 @@ pub fn solve<P: Nlp>(
     }
     let mut rho = 0.0f64;
     let mut qp = QpSolver::default();
-    let warm_qp = std::env::var_os("CUBEARM_COLD_QP").is_none();
-    let screen = std::env::var_os("CUBEARM_NO_SCREEN").is_none();
     let mut skip = vec![false; rows + 2 * n];
     let mut l1 = vec![0.0; rows];
     let mut sol = QpSolution::default();
@@ -311,18 +309,14 @@ pub fn solve<P: Nlp>(
         }
         // rows that no step within the trust box can violate are left out of the QP (exact:
         // the box is among the QP's rows, so its solution lies inside): g_r - radius |J_r|_1 > 0
-        if screen {
-            for r in 0..rows {
-                skip[r] = -rhs[r] - radius * l1[r] > 0.0;
-            }
-            qp.skip_rows(&skip);
+        for r in 0..rows {
+            skip[r] = -rhs[r] - radius * l1[r] > 0.0;
         }
-        if warm_qp {
-            // the last QP's active rows (an elastic QP's have other indices: those past the
-            // rows are dropped)
-            let prev: Vec<usize> = qp.active().iter().copied().filter(|&r| r < total).collect();
-            qp.prefer(prev, total);
-        }
+        qp.skip_rows(&skip);
+        // the last QP's active rows (an elastic QP's have other indices: those past the
+        // rows are dropped)
+        let prev: Vec<usize> = qp.active().iter().copied().filter(|&r| r < total).collect();
+        qp.prefer(prev, total);
         let mut res = qp.solve(&b, &cur.grad, &a, &rhs, settings.max_qp_steps, &mut sol);
         if res == Err(QpError::NotConvex) {
             // rounding has eaten the BFGS matrix's definiteness: restart it
@@ -397,9 +391,9 @@ pub fn solve<P: Nlp>(
             // curved active rows
             for r in 0..rows {
                 rhs[r] = -(trial.g[r] - dot(&cur.jac[r * n..(r + 1) * n], &d));
-                skip[r] = screen && -rhs[r] - radius * l1[r] > 0.0;
+                skip[r] = -rhs[r] - radius * l1[r] > 0.0;
             }
-            qp.skip_rows(if screen { &skip } else { &[] });
+            qp.skip_rows(&skip);
             let mut soc = QpSolution::default();
             if qp
                 .solve(&b, &cur.grad, &a, &rhs, settings.max_qp_steps, &mut soc)
