@@ -254,8 +254,9 @@ def via_sets(draw: st.DrawFn) -> tuple[str, np.ndarray]:
 
 def independent_check(t: Trajectory) -> list[float]:
     """Largest ratios to the limits on a grid that is not check()'s (1 kHz): 997 Hz plus the
-    knots and the t*, in numpy from sample() and Robot.rnea."""
-    tt = np.concatenate([np.arange(0.0, t.duration, 1 / 997.0), t.knot_times, t.t_star])
+    knots and the t* (paper class), in numpy from sample() and Robot.rnea."""
+    star = t.t_star if t.is_paper_class else []
+    tt = np.concatenate([np.arange(0.0, t.duration, 1 / 997.0), t.knot_times, star])
     q, v, a, j = t.sample(tt)
     c, half = (R.q_max + R.q_min) / 2, (R.q_max - R.q_min) / 2
     return [np.max(np.abs(v) / LIM.velocity), np.max(np.abs(a) / LIM.acceleration),

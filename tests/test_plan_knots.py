@@ -128,12 +128,16 @@ def test_exact_current_rows_against_a_dense_reference() -> None:
 
 
 def test_json_round_trip_of_a_knots_trajectory() -> None:
-    t = cubearm.plan(R, walk(14), current_limit=None)
+    via = walk(14)
+    t = cubearm.plan(R, via, current_limit=None)
     back = Trajectory.from_json(t.to_json())
     tt = np.linspace(-0.5, t.duration + 0.5, 2001)
     for a, b in zip(t.sample(tt), back.sample(tt)):
         np.testing.assert_array_equal(a, b)
-    assert back.inserted == t.inserted and json.loads(t.to_json())["inserted"] == t.inserted
+    assert back.inserted == t.inserted == [3] * (len(via) - 1) and back.via_knots == t.via_knots
+    assert not back.is_paper_class and back.stats["method"] == "knots" and back.settings["knots"] == 3
+    np.testing.assert_array_equal(back.h, t.h)
+    np.testing.assert_array_equal(back.via_times, t.via_times)
 
 
 # -- failures that say why ---------------------------------------------------------------------

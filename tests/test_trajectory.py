@@ -250,7 +250,9 @@ def test_json_round_trip_is_exact(planned: Trajectory) -> None:
     text = planned.to_json()
     d = json.loads(text)
     assert d["format"] == "cubearm-trajectory-2" and d["robot"] == "powercube6" and d["dof"] == 6
-    assert d["knots"]["via"] == [0, 2, 3, 5] and d["limits"]["current"] == 25.0
+    # plan()'s default class: 3 knots inserted per segment (the virtual ones among them)
+    assert d["knots"]["via"] == [0, 4, 8, 12] and d["limits"]["current"] == 25.0
+    assert d["settings"]["method"] == "knots" and d["settings"]["knots"] == 3
     back = Trajectory.from_json(text)
     assert back.to_json() == text
     for a, b in ((back.knot_times, planned.knot_times), (back.knot_positions, planned.knot_positions),
@@ -296,7 +298,8 @@ def old_format(t: Trajectory) -> str:
     }, indent=1)
 
 
-def test_reads_the_old_format(planned: Trajectory) -> None:
+def test_reads_the_old_format() -> None:
+    planned = cubearm.plan(R, EXAMPLE, method="paper")  # format 1 held the paper's class only
     text = old_format(planned)
     assert "NaN" in text  # Python's json wrote NaN for an unknown objective
     back = Trajectory.from_json(text)
@@ -330,8 +333,8 @@ def edited(t: Trajectory, edit) -> str:  # type: ignore[no-untyped-def]
     (lambda d: d.update(limits=[1, 2]), r"limits: expected an object, got an array"),
     (lambda d: d["knots"]["positions"][2].__setitem__(1, None), r"knots.positions\[2\]\[1\]: expected a number, got null"),
     (lambda d: d["knots"]["times"].__setitem__(2, 0.0), r"knots: times\[2\]: knot times must increase strictly"),
-    (lambda d: d["knots"]["accelerations"].pop(), r"knots.accelerations: expected 6 rows"),
-    (lambda d: d["knots"].update(via=[0, 1]), r"knots: via: the last via-point must be knot 5"),
+    (lambda d: d["knots"]["accelerations"].pop(), r"knots.accelerations: expected 13 rows"),
+    (lambda d: d["knots"].update(via=[0, 1]), r"knots: via: the last via-point must be knot 12"),
     (lambda d: d.update(dof=7), r"knots.positions\[0\]: expected 7 numbers, got 6"),
     (lambda d: d.update(duration=1.0), r"duration: 1 s differs from the last knot time"),
     (lambda d: d.pop("knots"), r"knots: missing"),

@@ -148,6 +148,22 @@ SOLVERS = ("sqp", "slsqp", "trust-constr")
 CURRENT_MODES = ("exact", "candidates", "dense")
 #: Default samples per interval of the dense mode and per window of the exact mode.
 DEFAULT_SAMPLES = {"dense": 32, "exact": 4, "candidates": 4}
+#: The paper's total current limit, A (30 A supply less its 5 A model error): plan()'s default
+#: on an arm with a motor model.
+DEFAULT_CURRENT_LIMIT = 25.0
+
+
+class _ArmDefault:
+    """plan()'s default ``current_limit``: 25 A on an arm with a motor model, else none."""
+
+    def __repr__(self) -> str:
+        return "ARM_DEFAULT"
+
+
+#: plan()'s default ``current_limit``: :data:`DEFAULT_CURRENT_LIMIT` when
+#: ``robot.has_motor_model``, else no current constraint (an imported URDF arm has no motor).
+ARM_DEFAULT: Any = _ArmDefault()
+
 #: Inserted knots per segment of ``method="knots"`` (how 3 was chosen: notes in the README).
 DEFAULT_KNOTS = 3
 
@@ -158,7 +174,7 @@ def plan(
     *,
     kT: float = 10.0,
     kJ: float = 1.0,
-    current_limit: float | None = 25.0,
+    current_limit: float | None = ARM_DEFAULT,
     limits: Mapping[str, ArrayLike] | None = None,
     solver: str = "sqp",
     method: str = "knots",
@@ -177,7 +193,9 @@ def plan(
             rest and passes exactly through each.
         kT, kJ: weights of the total time (s) and of the integrated squared jerk (``kJ=0``:
             minimum time).
-        current_limit: limit of the predicted total current, A (the paper: 25 A = 30 A supply
+        current_limit: limit of the predicted total current, A (default: 25 A on an arm with a
+            motor model, none on an arm without one, e.g. imported from a URDF; an explicit
+            limit on such an arm is a ModelError) (the paper: 25 A = 30 A supply
             less the 5 A model error it observed); ``None`` turns the current constraint off.
         limits: overrides of the robot file's limits, SI: ``velocity``, ``acceleration``,
             ``jerk`` (dof,), ``position`` (dof, 2).
@@ -228,6 +246,8 @@ def plan(
     samples = _bounds.DENSE_SAMPLES.check(samples, "dense_samples")
     if current_mode == "exact" and samples < 3:
         raise InputError(f"dense_samples must be >= 3 samples per window in the exact current mode, got {samples}")
+    if current_limit is ARM_DEFAULT:
+        current_limit = DEFAULT_CURRENT_LIMIT if robot.has_motor_model else None
     if current_limit is not None:
         current_limit = _bounds.number(current_limit, "current_limit", "A")
         if not (np.isfinite(current_limit) and current_limit > 0):
@@ -245,27 +265,26 @@ def plan(
         if h_start.shape != (len(via) + 1,) or not np.all(np.isfinite(h_start)) or np.any(h_start <= 0):
             raise InputError(f"h0: expected {len(via) + 1} finite positive interval lengths, got {h_start.tolist()}")
     settings: dict[str, Any] = dict(kT=float(kT), kJ=float(kJ), abs_torque=bool(abs_torque))
+    extra = {"solver": solver, "method": method, "current_mode": current_mode,
+             **({"knots": int(knots)} if method == "knots" else {})}
     if solver == "sqp":
-        spline, objective, stats = _native.plan(
+        native, objective, stats = _native.plan(
             robot._r, np.ascontiguousarray(via), lim.native(), current_limit, float(kT), float(kJ),
             method, int(knots), current_mode, int(samples), bool(abs_torque),
             None if h_start is None else h_start.tolist(), int(max_iter), 1000.0)
-        rich = method == "knots"
-        traj = Trajectory(robot=robot, via_points=via, h=np.asarray(spline.h), limits=lim,
-                          current_limit=current_limit, objective=float(objective),
-                          inserted=list(spline.inserted) if rich else None,
-                          free=np.asarray(spline.free) if rich else None, **settings)
+        traj = Trajectory.from_native(native, robot, limits=lim, current_limit=current_limit,
+                                      objective=float(objective), settings=extra, **settings)
         stats.update(solver="sqp", method=method, current_mode=current_mode,
                      wall_time_s=time.perf_counter() - t_start,
-                     t_star=[] if rich or current_limit is None else traj.t_star.tolist())
+                     t_star=traj.t_star.tolist() if traj.is_paper_class and current_limit is not None else [])
         traj.stats = stats
         return traj
-    return _plan_scipy(robot, via, lim, current_limit, settings, solver, method, knots,
+    return _plan_scipy(robot, via, lim, current_limit, settings, extra, solver, method, knots,
                        current_mode, int(samples), h_start, max_iter, t_start)
 
 
 def _plan_scipy(robot: Robot, via: Array, lim: Limits, current_limit: float | None,
-                settings: dict[str, Any], solver: str, method: str, knots: int, current_mode: str,
+                settings: dict[str, Any], extra: dict[str, Any], solver: str, method: str, knots: int, current_mode: str,
                 samples: int, h_start: Array | None, max_iter: int, t_start: float) -> Trajectory:
     """The same two stages as the Rust planner with SciPy's solvers: the paper class, then
     (method="knots") the refinement from its solution; the dense check and repair in Python."""
@@ -329,14 +348,19 @@ def _plan_scipy(robot: Robot, via: Array, lim: Limits, current_limit: float | No
         if g2.min() >= -1e-6 and f2 <= objective:
             x, objective, inserted, free = x2[:ni], f2, ins, x2[ni:]
             nit, message = nit + nit2, message2
-    traj = Trajectory(robot=robot, via_points=via, h=x, limits=lim, current_limit=current_limit,
-                      objective=objective, inserted=inserted, free=free, **settings)
+    if inserted is None:
+        native = _native.Trajectory.paper(np.ascontiguousarray(via), x.tolist())
+    else:
+        spline = _native.Spline(np.ascontiguousarray(via), x.tolist(), inserted, np.asarray(free).tolist())
+        native = _native.Trajectory.from_spline(spline)
+    traj = Trajectory.from_native(native, robot, limits=lim, current_limit=current_limit,
+                                  objective=objective, settings=extra, **settings)
     t_solve = time.perf_counter() - t_solve
     t_check = time.perf_counter()
     scale = _repair(traj)
     t_check = time.perf_counter() - t_check
     if scale != 1.0:
-        traj = traj.retimed(x * scale)
+        traj = traj.scaled(scale)
         traj.objective = float(kT * robot.dof * traj.duration + kJ * traj.integrated_squared_jerk().sum())
     traj.stats = {
         "solver": solver, "method": method, "iterations": iterations, "evaluations": cache.evals,
@@ -414,7 +438,7 @@ def _repair(traj: Trajectory) -> float:
         scale = hi
     # confirm on the slowed trajectory's own 1 kHz samples; nudge for sampling differences
     for _ in range(20):
-        if max(_ratios(traj.retimed(traj.h * scale))) <= 1 + CHECK_TOL:
+        if max(_ratios(traj.scaled(scale))) <= 1 + CHECK_TOL:
             return float(scale)
         scale *= 1.0 + 1e-5
     raise PlanningError("the trajectory cannot be slowed down enough to meet the limits")

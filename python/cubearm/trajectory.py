@@ -247,6 +247,14 @@ class Trajectory:
         return list(self._t.via_knots)
 
     @property
+    def inserted(self) -> list[int]:
+        """Knots between each two consecutive via-points, (m,): the paper's class has
+        ``[1, 0, ..., 0, 1]`` (its virtual knots; ``[2]`` for one segment), ``plan(knots=K)``
+        ``[K] * m`` (the virtual knots are the first inserted one of the first segment and the
+        last one of the last)."""
+        return [int(d) - 1 for d in np.diff(self.via_knots)]
+
+    @property
     def via_points(self) -> Array:
         """The real via-points, rad, (m + 1, n)."""
         return self.knot_positions[self.via_knots]

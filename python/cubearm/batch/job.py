@@ -105,10 +105,13 @@ class Outcome:
 
 
 def _defaults() -> dict[str, Any]:
-    from ..plan import plan
+    from ..plan import ARM_DEFAULT, DEFAULT_CURRENT_LIMIT, plan
 
     ps = inspect.signature(plan).parameters
-    return {k: ps[k].default for k in ("kT", "kJ", "current_limit", "current_mode") if k in ps}
+    d = {k: ps[k].default for k in ("kT", "kJ", "current_limit", "current_mode") if k in ps}
+    if d.get("current_limit") is ARM_DEFAULT:  # a task's planner section names it (task.py: 25 A)
+        d["current_limit"] = DEFAULT_CURRENT_LIMIT
+    return d
 
 
 def trajectory_json(traj: Any) -> str:
