@@ -19,6 +19,7 @@ def _trajectory(tmp: Path) -> Path:
     r = cubearm.Robot.powercube6()
     via = np.radians([[0, -60, -90, 0, -30, 0], [60, -90, -70, 60, 40, 60]])
     traj = cubearm.plan(r, via)
+    assert traj.inserted == [3] and not traj.is_paper_class  # run takes the default class's files
     return write_atomic(tmp / "traj.json", traj.to_json())
 
 

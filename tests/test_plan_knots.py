@@ -212,3 +212,22 @@ def test_plan_succeeds_on_every_set_feasible_by_construction() -> None:
     print(f"\nplanned: {OUTCOMES}")
     assert sum(v for k, v in OUTCOMES.items() if k != "repaired") >= 150, OUTCOMES
     assert all(OUTCOMES.get(s, 0) >= 5 for s in ("2-6", "7-10", "11-30")), OUTCOMES
+
+
+# -- the default current limit depends on the arm ------------------------------------------------
+def test_default_current_limit_is_25_a_with_a_motor_model_and_none_without() -> None:
+    from pathlib import Path
+
+    from cubearm.errors import ModelError
+
+    assert cubearm.plan(R, walk(3), max_iter=60).current_limit == 25.0
+    panda = cubearm.Robot.from_file(Path(__file__).parent.parent / "crates/cubearm/tests/robots/panda.toml")
+    assert not panda.has_motor_model
+    lo, hi = panda.q_min, panda.q_max
+    via = np.array([lo + 0.3 * (hi - lo), lo + 0.6 * (hi - lo), lo + 0.4 * (hi - lo)])
+    t = cubearm.plan(panda, via)  # no motor model: no current constraint by default
+    assert t.current_limit is None and t.inserted == [3, 3] and t.check(1000.0)["ok"]
+    np.testing.assert_allclose(t.via_points, via, rtol=0, atol=1e-12)
+    for solver in ("sqp", "slsqp"):
+        with pytest.raises(ModelError, match=r"joint 1 \(panda_joint1\)"):
+            cubearm.plan(panda, via, current_limit=25.0, solver=solver, method="paper")

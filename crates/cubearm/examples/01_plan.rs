@@ -2,10 +2,12 @@
 //!
 //! The paper's kind of task (targets near the joint limits) with the 25 A current limit, in
 //! the paper's class and in the default class with inserted knots; prints duration, objective,
-//! iterations, time and the dense check of both. With an argument `N` it plans `N` random-walk
+//! iterations, time and the dense check of both, and the result as a `Trajectory` (the 1 kHz
+//! check of every limit, the JSON file and its exact round trip). With an argument `N` it plans `N` random-walk
 //! sets of 8 via-points instead and prints the medians.
 
 use cubearm::planner::{plan, Method, PlanOptions};
+use cubearm::trajectory::{dense_check, Trajectory};
 use cubearm::Robot;
 use nalgebra::DMatrix;
 
@@ -50,6 +52,21 @@ fn main() {
                 p.stats.solve_time_s * 1e3,
                 p.stats.check_time_s * 1e3,
                 p.stats.check_ratio
+            );
+            // the result as a Trajectory: the dense check (with the robot's dynamics for the
+            // current) and the JSON file `cubearm run` reads, back bit for bit
+            let traj = p.trajectory();
+            let limits = p.limits.clone();
+            let report = dense_check(&traj, &limits, &robot, 1000.0).expect("a valid check");
+            let worst = report.worst();
+            let back = Trajectory::from_json(&traj.to_json()).expect("its own JSON");
+            assert_eq!(back.knot_positions(), traj.knot_positions());
+            println!(
+                "  {} knots, via knots {:?}; 1 kHz check: worst ratio {:.6} ({:?}); JSON round trip exact",
+                traj.knot_count(),
+                traj.via_knots(),
+                worst.peak.ratio,
+                worst.family
             );
         }
         return;

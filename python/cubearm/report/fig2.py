@@ -17,7 +17,8 @@ from ..trajectory import Trajectory  # noqa: E402
 def fig2(traj: Trajectory, path: str | Path, title: str = "") -> Path:
     """Draws each joint's trajectory (deg) with its via-points (triangles) and, below, the
     predicted total current: Igap + velocity part (dash-dot) and with the torque term (dashed),
-    each interval's t*_i marked (squares and circles), and the current limit. An arm without a
+    each interval's t*_i marked (squares and circles; the paper's class only), and the current
+    limit. An arm without a
     motor model gets the joint panel only."""
     t = np.linspace(0.0, traj.duration, max(int(traj.duration * 200), 400))
     q = traj.sample(t)[0]
@@ -44,12 +45,13 @@ def fig2(traj: Trajectory, path: str | Path, title: str = "") -> Path:
         fig.tight_layout()
         return save(fig, path)
     iv, it = traj.current(t)
-    ts = traj.t_star
-    sv, st = traj.current(ts)
     bx.plot(t, iv, "-.", label="Igap + velocity part")
     bx.plot(t, it, "--", label="with torque term")
-    bx.plot(ts, sv, "s", mfc="none", label="t*_i (velocity part)")
-    bx.plot(ts, st, "o", mfc="none", label="t*_i (with torque)")
+    if traj.is_paper_class:  # the paper's t*_i exist for its class only
+        ts = traj.t_star
+        sv, st = traj.current(ts)
+        bx.plot(ts, sv, "s", mfc="none", label="t*_i (velocity part)")
+        bx.plot(ts, st, "o", mfc="none", label="t*_i (with torque)")
     for x in traj.knot_times:
         bx.axvline(x, color="0.85", lw=0.8, zorder=0)
     if traj.current_limit is not None:

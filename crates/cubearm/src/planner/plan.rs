@@ -20,6 +20,7 @@ use super::{
     CurrentMode, JointLimits, Limits, Options, PlanError, Problem, VelocityRows, Weights,
 };
 use crate::spline::{KnotLayout, Spline};
+use crate::trajectory::{Metadata, PlannedLimits, Trajectory};
 use crate::Robot;
 use nalgebra::DMatrix;
 use std::time::Instant;
@@ -134,8 +135,12 @@ pub struct Plan {
     pub spline: Spline,
     /// Objective `kT N T + kJ sum_j int jerk_j^2` of the returned spline.
     pub objective: f64,
-    /// The limits it was planned under.
+    /// The limits it was planned under (the current row's limit only with `current_limit`).
     pub limits: Limits,
+    /// The total current limit it was planned under, A (`None`: not limited).
+    pub current_limit: Option<f64>,
+    /// The objective's weights.
+    pub weights: Weights,
     /// How it was found.
     pub stats: PlanStats,
 }
@@ -144,6 +149,46 @@ pub struct Plan {
 pub const MAX_CHECK_RATE_HZ: f64 = 1e5;
 /// Largest number of inserted knots per segment of [`Method::Knots`].
 pub const MAX_KNOTS_PER_SEGMENT: usize = 16;
+
+impl Plan {
+    /// The planned trajectory: the spline's knots (inserted ones included) with its via knots,
+    /// and as metadata the limits it was planned under (the current limit `None` when it was
+    /// not limited), the weights (settings `kT`, `kJ`) and the objective: what [`dense_check`](crate::trajectory::dense_check)
+    /// checks, `cubearm run` drives and JSON (`cubearm-trajectory-2`) stores.
+    ///
+    /// # Example
+    /// ```
+    /// use cubearm::planner::{plan, PlanOptions};
+    /// use cubearm::Robot;
+    /// use nalgebra::DMatrix;
+    /// let via = DMatrix::from_row_slice(2, 6, &[0.0, -1.0, -1.5, 0.0, -0.5, 0.0,
+    ///                                           0.5, -1.5, -1.0, 0.5, 0.3, 0.4]);
+    /// let opts = PlanOptions { current_limit: None, ..Default::default() };
+    /// let t = plan(&Robot::powercube6(), &via, &opts).unwrap().trajectory();
+    /// assert_eq!(t.via_knots(), &[0, 4]); // 3 knots inserted (the default), 2 virtual
+    /// ```
+    pub fn trajectory(&self) -> Trajectory {
+        let joints = self.limits.joints();
+        let per = |f: fn(&JointLimits) -> f64| joints.iter().map(f).collect::<Vec<_>>();
+        let mut settings = serde_json::Map::new();
+        settings.insert("kT".into(), self.weights.k_t.into());
+        settings.insert("kJ".into(), self.weights.k_j.into());
+        let meta = Metadata {
+            limits: Some(PlannedLimits {
+                velocity: per(|l| l.velocity),
+                acceleration: per(|l| l.acceleration),
+                jerk: per(|l| l.jerk),
+                position_min: per(|l| l.position_min),
+                position_max: per(|l| l.position_max),
+                current: self.current_limit,
+            }),
+            objective: Some(self.objective),
+            settings,
+            ..Metadata::default()
+        };
+        Trajectory::from(&self.spline).with_metadata(meta)
+    }
+}
 
 /// The robot file's limits and, where a joint has a motor model, its current coefficients
 /// (zero without one: they are only read with a current limit, and [`plan`] then requires
@@ -429,6 +474,8 @@ pub fn plan_with<D: InverseDynamics + Clone + Sync>(
         spline,
         objective,
         limits,
+        current_limit: opts.current_limit,
+        weights: opts.weights,
         stats,
     })
 }
