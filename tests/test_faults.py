@@ -59,6 +59,9 @@ TASK = """
 name = "small move"
 robot = "powercube6"
 
+[planner]
+method = "paper"  # hand edits of via-points and interval lengths below use the paper-class format
+
 [collision]
 margin = 0.005
 

@@ -24,7 +24,8 @@ Example::
     kT = 10.0
     kJ = 1.0
     current_limit = 25.0            # A; false turns the current constraint off
-    current_mode = "candidates"     # or "dense"
+    current_mode = "exact"          # or "candidates" (the paper's t*), "dense"
+    method = "knots"                # or "paper" (the paper's class); knots = 3 per segment
     # jerk_deg_s3 = [...]           # per-joint overrides of the robot file's limits
 
     [[via]]
@@ -126,7 +127,7 @@ class Task:
         return bool(self.targets)
 
 
-_PLANNER_KEYS = {"kT", "kJ", "current_limit", "current_mode", "solver", "abs_torque",
+_PLANNER_KEYS = {"kT", "kJ", "current_limit", "current_mode", "solver", "abs_torque", "method", "knots",
                  "velocity_deg_s", "acceleration_deg_s2", "jerk_deg_s3"}
 
 
@@ -210,6 +211,14 @@ def parse_task(text: str, origin: str = "<string>", base: Path | None = None, ro
                 raise TaskError(f"{origin}: planner.current_limit: expected a number of A, or false")
         elif k in ("current_mode", "solver"):
             planner[k] = str(v)
+        elif k == "method":
+            if v not in ("knots", "paper"):
+                raise TaskError(f"{origin}: planner.method: expected \"knots\" or \"paper\", got {v!r}")
+            planner[k] = v
+        elif k == "knots":
+            if not isinstance(v, int) or isinstance(v, bool) or not 1 <= v <= 16:
+                raise TaskError(f"{origin}: planner.knots: expected an integer from 1 to 16 (knots inserted per segment), got {v!r}")
+            planner[k] = v
         elif k == "abs_torque":
             if not isinstance(v, bool):
                 raise TaskError(f"{origin}: planner.abs_torque: expected true or false")
