@@ -146,8 +146,8 @@ def test_failures_are_recorded(serial: tuple[list[Path], Any]) -> None:
         assert far["trajectory"] is None and far["traceback"] is None
         assert (bad["status"], bad["error_type"]) == ("error", "TaskError")
         assert bad["error_message"].endswith("planner.kX: unknown key; known: " + ", ".join(sorted(
-            {"kT", "kJ", "current_limit", "current_mode", "solver", "abs_torque", "velocity_deg_s",
-             "acceleration_deg_s2", "jerk_deg_s3"})))
+            {"kT", "kJ", "current_limit", "current_mode", "solver", "abs_torque", "method", "knots",
+             "velocity_deg_s", "acceleration_deg_s2", "jerk_deg_s3"})))
         assert bad["task_name"] is None and bad["kT"] == point["kT"]
 
 
