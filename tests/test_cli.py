@@ -114,7 +114,7 @@ def test_demo_writes_the_report(tmp_path: Path) -> None:
         assert (out / f).stat().st_size > 0, f
     html = (out / "report.html").read_text()
     import re
-    assert len(re.findall(r"<img alt='[^']*' src='data:image/png;base64,", html)) == 5
+    assert len(re.findall(r"<img alt='[^']*' src='data:image/png;base64,", html)) == 6  # Figure 2 of both classes
     # the interactive 3D view, with plotly's bundle inline (tests/test_view3d.py runs it in Chromium)
     assert html.count('id="cubearm-view3d"') == 1 and not re.search(r"<script[^>]+src=", html)
     assert "Collision check along the trajectory" in report and "Passed:" in report

@@ -27,7 +27,7 @@ from .robot import Robot
 T = TypeVar("T")
 
 #: The demo's stages (for the progress bar).
-STAGES = 9
+STAGES = 10
 #: The paper's arm (the built-in task and the paper's tables are written for it).
 PAPER_ARM = "powercube6"
 
@@ -102,6 +102,7 @@ def _run(out: Path, robot_name: str | None, st: Stages, task_path: str | None, t
          srdf: str | None) -> int:
     from .control import PAPER_PERIOD, PAPER_POLES, design_gains
     from .report.document import write_report
+    from .plan import plan
     from .report.fig2 import fig2
     from .report.tracking import fig3, fig4, fig5
     from .report.view3d import view3d_html
@@ -137,6 +138,11 @@ def _run(out: Path, robot_name: str | None, st: Stages, task_path: str | None, t
     planned = _step("targets -> IK -> collision-free nearest -> plan -> collision check",
                     lambda: plan_task(robot, task, **overrides), timings, st)
     traj, via = planned.trajectory, planned.via_points
+    # the paper's class on the same via-points and settings: what reproduces the paper's Figure 2,
+    # shown beside the default class (inserted knots)
+    paper_settings = {**task.planner, **overrides, "method": "paper"}
+    paper_traj = _step("the paper's class on the same via-points", lambda: plan(robot, via, **paper_settings),
+                       timings, st) if not traj.is_paper_class else None
     n = robot.dof
     poses = robot.fk(via)
     check = _step("dense check of every limit at 1 kHz", lambda: traj.check(1000.0), timings, st)
@@ -153,7 +159,13 @@ def _run(out: Path, robot_name: str | None, st: Stages, task_path: str | None, t
 
     def figures() -> None:
         fig1(robot, via[0], out / "fig1.png", env=planned.environment, title="The arm, its collision boxes and the cell")
-        fig2(traj, out / "fig2.png")
+        if paper_traj is not None:
+            fig2(paper_traj, out / "fig2.png", title=f"The paper's class (Figure 2): {paper_traj.duration:.2f} s, "
+                                                  f"objective {paper_traj.objective:.1f}")
+            fig2(traj, out / "fig2_default.png", title=f"The default class, {traj.inserted[0]} knots inserted per gap: "
+                                                       f"{traj.duration:.2f} s, objective {traj.objective:.1f}")
+        else:
+            fig2(traj, out / "fig2.png")
         fig3(ideal, out / "fig3.png", joint=shown)
         if pc is not None:
             fig4(pc, out / "fig4.png")
@@ -218,8 +230,18 @@ def _run(out: Path, robot_name: str | None, st: Stages, task_path: str | None, t
                    f"(limit {traj.current_limit:g} A, ratio {check['current']:.4f})."]
     elif not motor:
         md += ["", "No current limit: the arm has no motor model (a robot file's optional `[joint.motor]` keys)."]
-    md += ["", "![Figure 2](fig2.png)", "",
-           "## The controller" + (" (section IV)" if paper else ""), "",
+    if paper_traj is not None:
+        md += ["", "The paper's class (one cubic per interval, m + 3 knots) on the same via-points and weights, beside "
+               "the default class (free knots inserted between the via-points, the same limits):", "",
+               "| class | duration (s) | objective | plan time (ms) |", "|---|---|---|---|",
+               f"| the paper's | {paper_traj.duration:.3f} | {paper_traj.objective:.3f} | "
+               f"{1e3 * float(paper_traj.stats.get('wall_time_s', float('nan'))):.1f} |",
+               f"| default ({traj.inserted[0]} knots per gap) | {traj.duration:.3f} | {traj.objective:.3f} | "
+               f"{1e3 * float(traj.stats.get('wall_time_s', float('nan'))):.1f} |",
+               "", "![Figure 2: the paper's class](fig2.png)", "", "![The default class](fig2_default.png)", ""]
+    else:
+        md += ["", "![Figure 2](fig2.png)", ""]
+    md += ["## The controller" + (" (section IV)" if paper else ""), "",
            f"T = {1e3 * gains.period:.1f} ms, continuous poles {gains.poles_continuous[0]:g}, {gains.poles_continuous[1]:g} rad/s: "
            f"**Kd = [{gains.kd[0]:.3f}, {gains.kd[1]:.3f}]**, discrete poles {gains.poles[0]:.4f}, {gains.poles[1]:.4f} "
            "(the paper: Kd = [69.149, 16.153], poles 0.877, 0.8487).", "",
