@@ -7,30 +7,11 @@ use cubearm::dynamics::{forward_dynamics, gravity, mass_matrix_into, rnea, rnea_
 use cubearm::ik::{ik_into, IkSolutions};
 use cubearm::kinematics::{fk, jacobian_into, link_poses_into};
 use cubearm::{Frame, Robot, MAX_DOF};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 mod arms;
 
-struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
+mod alloc_count;
+use alloc_count::allocations;
 
 /// Every hot path once on `r` at `q`; returns a number that depends on all results.
 fn hot_paths(r: &Robot, q: &[f64], out: &mut IkSolutions, batch: &mut [f64]) -> f64 {
@@ -92,9 +73,9 @@ impl Stack for [&[f64]; 5] {
 #[test]
 fn hot_paths_do_not_allocate() {
     // the counter works
-    let a0 = ALLOCS.load(Ordering::Relaxed);
+    let a0 = allocations();
     std::hint::black_box(vec![1u8; 16]);
-    assert!(ALLOCS.load(Ordering::Relaxed) > a0);
+    assert!(allocations() > a0);
     let robots = [
         Robot::powercube6(),
         arms::test_arm("panda"),
@@ -107,11 +88,11 @@ fn hot_paths_do_not_allocate() {
         let mut batch = [0.0; 5 * MAX_DOF];
         // warm: the IK buffer grows to its size once
         let mut acc = hot_paths(r, &q, &mut out, &mut batch);
-        let before = ALLOCS.load(Ordering::Relaxed);
+        let before = allocations();
         for _ in 0..10 {
             acc += hot_paths(r, &q, &mut out, &mut batch);
         }
-        let after = ALLOCS.load(Ordering::Relaxed);
+        let after = allocations();
         assert_eq!(
             after - before,
             0,
