@@ -20,7 +20,7 @@ Then the issue's quality targets: every cubearm default duration within 3 % of t
 and never longer than Ruckig rest-to-rest; at the paper's weights the default objective never
 above the paper class's. Exit status 1 when one is missed (the tables are printed either way).
 
-Options: ``--quick`` (sizes 3, 5, 8, one DT start: under a minute), ``--sizes 3,4,5`` (one set
+Options: ``--quick`` (sizes 3, 5, 8, one DT start: under a minute; reports, never fails on, the targets), ``--sizes 3,4,5`` (one set
 per size and kind; default 3-10, the issue's eight sets), ``--kind walk|uniform|both`` (default
 both), ``--seed``, ``--pieces``. bench/plan.py prints the same tables on its own via sets
 (:func:`report`).
@@ -164,7 +164,9 @@ def main() -> int:
             missed += [f"{kind}: {m}" for m in report(robot, sets, quick=args.quick, pieces=args.pieces)]
     if missed:
         print("missed: " + "; ".join(missed))
-    return 1 if missed else 0
+    # --quick (CI: one DT start, three sizes) reports the targets without failing on them, as the
+    # other benches' quick modes do: the full run is the measurement and exits 1 on a miss
+    return 1 if missed and not args.quick else 0
 
 
 if __name__ == "__main__":
